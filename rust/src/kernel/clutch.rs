@@ -1,0 +1,231 @@
+//! Mass and stiffness matrices of the 6-DOF clutch model (paper Section 3, Eqs. 1-3, with
+//! the corrections listed in MODEL.md).
+//!
+//! DOF order everywhere: `X = [theta_x, theta_y, z_xf, z_xr, z_yf, z_yr]`. The equation of
+//! motion is `M X'' + C X' + K X = 0` with `M = diag(I_x, I_y, m_f, m_f, m_f, m_f)`,
+//! `K = K_s + K_mu`:
+//! - `K_s` is the Hessian of the cushion and bending potential
+//!   `V = 1/2 sum k_ij w_ij^2 + 1/2 k_f sum_ring (z_i - z_j)^2`, with contact displacements
+//!   `w_xf = z_xf - r theta_y`, `w_xr = z_xr + r theta_y`, `w_yf = z_yf + r theta_x`,
+//!   `w_yr = z_yr - r theta_x` and the cushion split `k_xf = k_xr = k_c/4`,
+//!   `k_yf = gamma k_c/4`, `k_yr = k_c/(4 gamma)`;
+//! - `K_mu = -dQ/dX` is the circulatory friction part: friction moments
+//!   `Q_theta_x = l mu (N_xf - N_xr)`, `Q_theta_y = l mu (N_yf - N_yr)` with `N_ij = k_ij w_ij`.
+//!   It makes `K[0,1] > 0` and `K[1,0] < 0`, as printed in the paper.
+//! - `C = alpha M + beta K_s` (Rayleigh damping; zero in the paper).
+//!
+//! The eigen solvers work on the mass-normalised stiffness `M^-1/2 K M^-1/2`, which is
+//! similar to `M^-1 K` (same eigenvalues `nu`) and removes the radian/metre scale gap
+//! between the tilt and translation rows before balancing.
+
+use nalgebra::SMatrix;
+
+use super::params::ClutchParams;
+
+pub type Mat6 = SMatrix<f64, 6, 6>;
+
+/// Cushion spring stiffnesses `(k_xf, k_xr, k_yf, k_yr)` from paper Eq. 1.
+#[inline]
+pub fn cushion_split(k_c: f64, gamma: f64) -> [f64; 4] {
+    let q = k_c / 4.0;
+    [q, q, gamma * q, q / gamma]
+}
+
+/// The symmetric stiffness `K_s` and friction part `K_mu` as row-major arrays.
+#[inline]
+pub fn stiffness_parts(p: &ClutchParams) -> ([[f64; 6]; 6], [[f64; 6]; 6]) {
+    let d = p.derived();
+    let r = d.r;
+    let [kxf, kxr, kyf, kyr] = cushion_split(p.k_c, p.gamma);
+    let kf = p.k_f;
+    let mut ks = [[0.0; 6]; 6];
+    ks[0][0] = r * r * (kyf + kyr);
+    ks[1][1] = r * r * (kxf + kxr);
+    ks[0][4] = r * kyf;
+    ks[0][5] = -r * kyr;
+    ks[1][2] = -r * kxf;
+    ks[1][3] = r * kxr;
+    ks[2][2] = kxf + 2.0 * kf;
+    ks[3][3] = kxr + 2.0 * kf;
+    ks[4][4] = kyf + 2.0 * kf;
+    ks[5][5] = kyr + 2.0 * kf;
+    for (i, j) in [(2, 4), (2, 5), (3, 4), (3, 5)] {
+        ks[i][j] = -kf;
+    }
+    for i in 0..6 {
+        for j in 0..i {
+            ks[i][j] = ks[j][i];
+        }
+    }
+    let ml = p.mu * p.l;
+    let mut kmu = [[0.0; 6]; 6];
+    kmu[0][1] = ml * r * (kxf + kxr);
+    kmu[0][2] = -ml * kxf;
+    kmu[0][3] = ml * kxr;
+    kmu[1][0] = -ml * r * (kyf + kyr);
+    kmu[1][4] = -ml * kyf;
+    kmu[1][5] = ml * kyr;
+    (ks, kmu)
+}
+
+/// Diagonal of `M`: `[I_x, I_y, m_f, m_f, m_f, m_f]`.
+#[inline]
+pub fn mass_diagonal(p: &ClutchParams) -> [f64; 6] {
+    let d = p.derived();
+    [d.i_x, d.i_y, d.m_f, d.m_f, d.m_f, d.m_f]
+}
+
+/// `(M, K)` as nalgebra matrices, for callers that want the model itself.
+pub fn matrices(p: &ClutchParams) -> (Mat6, Mat6) {
+    let (ks, kmu) = stiffness_parts(p);
+    let m = Mat6::from_diagonal(&mass_diagonal(p).into());
+    let k = Mat6::from_fn(|i, j| ks[i][j] + kmu[i][j]);
+    (m, k)
+}
+
+/// `M^-1/2 K M^-1/2`, built straight from the parameters into `a` (the hot path).
+#[inline]
+pub fn scaled_stiffness(p: &ClutchParams, a: &mut [[f64; 6]; 6]) {
+    let (ks, kmu) = stiffness_parts(p);
+    let s = mass_diagonal(p).map(|m| 1.0 / m.sqrt());
+    for i in 0..6 {
+        for j in 0..6 {
+            a[i][j] = (ks[i][j] + kmu[i][j]) * s[i] * s[j];
+        }
+    }
+}
+
+/// The 12x12 first-order matrix of the damped problem in mass-normalised coordinates
+/// `q = M^1/2 X`: `d/dt [q; q'] = [[0, I], [-Kt, -Ct]] [q; q']` with
+/// `Kt = M^-1/2 K M^-1/2`, `Ct = alpha I + beta M^-1/2 K_s M^-1/2`.
+pub fn first_order_damped(p: &ClutchParams, a: &mut [[f64; 12]; 12]) {
+    let (ks, kmu) = stiffness_parts(p);
+    let s = mass_diagonal(p).map(|m| 1.0 / m.sqrt());
+    *a = [[0.0; 12]; 12];
+    for i in 0..6 {
+        a[i][i + 6] = 1.0;
+        for j in 0..6 {
+            let sij = s[i] * s[j];
+            a[i + 6][j] = -(ks[i][j] + kmu[i][j]) * sij;
+            a[i + 6][j + 6] = -p.beta * ks[i][j] * sij;
+        }
+        a[i + 6][i + 6] -= p.alpha;
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    pub(crate) fn sample() -> ClutchParams {
+        ClutchParams {
+            mu: 0.35,
+            k_f: 3.0e6,
+            k_c: 30.0e6,
+            gamma: 0.9,
+            r_i: 0.075,
+            r_o: 0.11,
+            l: 0.008,
+            rho: 7200.0,
+            i_x: None,
+            i_y: None,
+            m_f: None,
+            r: None,
+            alpha: 0.0,
+            beta: 0.0,
+        }
+    }
+
+    /// MODEL.md's table, typed in entry by entry (independent of `stiffness_parts`).
+    #[test]
+    fn k_matches_model_table() {
+        let p = sample();
+        let d = p.derived();
+        let (r, mu, l, kf) = (d.r, p.mu, p.l, p.k_f);
+        let kxf = p.k_c / 4.0;
+        let kxr = p.k_c / 4.0;
+        let kyf = p.gamma * p.k_c / 4.0;
+        let kyr = p.k_c / (4.0 * p.gamma);
+        let mut e = Mat6::zeros();
+        e[(0, 0)] = r * r * (kyf + kyr);
+        e[(1, 1)] = r * r * (kxf + kxr);
+        e[(0, 4)] = r * kyf;
+        e[(4, 0)] = r * kyf;
+        e[(0, 5)] = -r * kyr;
+        e[(5, 0)] = -r * kyr;
+        e[(1, 2)] = -r * kxf;
+        e[(2, 1)] = -r * kxf;
+        e[(1, 3)] = r * kxr;
+        e[(3, 1)] = r * kxr;
+        e[(2, 2)] = kxf + 2.0 * kf;
+        e[(3, 3)] = kxr + 2.0 * kf;
+        e[(4, 4)] = kyf + 2.0 * kf;
+        e[(5, 5)] = kyr + 2.0 * kf;
+        for (i, j) in [(2, 4), (2, 5), (3, 4), (3, 5)] {
+            e[(i, j)] = -kf;
+            e[(j, i)] = -kf;
+        }
+        e[(0, 1)] = mu * l * r * (kxf + kxr);
+        e[(0, 2)] = -mu * l * kxf;
+        e[(0, 3)] = mu * l * kxr;
+        e[(1, 0)] = -mu * l * r * (kyf + kyr);
+        e[(1, 4)] = -mu * l * kyf;
+        e[(1, 5)] = mu * l * kyr;
+        let (m, k) = matrices(&p);
+        for i in 0..6 {
+            for j in 0..6 {
+                assert!((k[(i, j)] - e[(i, j)]).abs() <= 1e-12 * e.amax(), "K[{i},{j}]");
+            }
+        }
+        assert_eq!(m, Mat6::from_diagonal(&[d.i_x, d.i_y, d.m_f, d.m_f, d.m_f, d.m_f].into()));
+        assert!(k[(0, 1)] > 0.0 && k[(1, 0)] < 0.0);
+    }
+
+    #[test]
+    fn ks_is_symmetric_and_kmu_vanishes_at_mu_zero() {
+        let p = sample();
+        let (ks, kmu) = stiffness_parts(&p);
+        for i in 0..6 {
+            for j in 0..6 {
+                assert_eq!(ks[i][j], ks[j][i]);
+            }
+        }
+        let (_, kmu0) = stiffness_parts(&ClutchParams { mu: 0.0, ..p });
+        assert!(kmu0.iter().flatten().all(|&x| x == 0.0));
+        assert!(kmu.iter().flatten().any(|&x| x != 0.0));
+    }
+
+    /// The 2-nodal-diameter pattern (xf, xr up; yf, yr down) with gamma = 1 and no tilt is an
+    /// exact eigenvector of K_s with eigenvalue 4 k_f + k_c/4 (MODEL.md).
+    #[test]
+    fn two_nodal_diameter_mode_closed_form() {
+        let p = ClutchParams { gamma: 1.0, mu: 0.0, ..sample() };
+        let (m, k) = matrices(&p);
+        let v = nalgebra::Vector6::new(0.0, 0.0, 1.0, 1.0, -1.0, -1.0);
+        let kv = k * v;
+        let w2 = (4.0 * p.k_f + p.k_c / 4.0) / m[(2, 2)];
+        let res = kv - m * v * w2;
+        assert!(res.norm() < 1e-9 * kv.norm(), "{res}");
+    }
+
+    /// Potential energy from the definition equals 1/2 x^T K_s x for random x.
+    #[test]
+    fn ks_is_hessian_of_potential() {
+        let p = sample();
+        let (ks, _) = stiffness_parts(&p);
+        let d = p.derived();
+        let [kxf, kxr, kyf, kyr] = cushion_split(p.k_c, p.gamma);
+        let x = [1e-3, -2e-3, 3e-5, -1e-5, 2e-5, 4e-5];
+        let w = [x[2] - d.r * x[1], x[3] + d.r * x[1], x[4] + d.r * x[0], x[5] - d.r * x[0]];
+        let ring = [(2, 4), (4, 3), (3, 5), (5, 2)];
+        let v = 0.5 * (kxf * w[0] * w[0] + kxr * w[1] * w[1] + kyf * w[2] * w[2] + kyr * w[3] * w[3])
+            + 0.5 * p.k_f * ring.iter().map(|&(i, j)| (x[i] - x[j]).powi(2)).sum::<f64>();
+        let mut q = 0.0;
+        for i in 0..6 {
+            for j in 0..6 {
+                q += 0.5 * x[i] * ks[i][j] * x[j];
+            }
+        }
+        assert!((q - v).abs() < 1e-12 * v.abs());
+    }
+}

@@ -1,0 +1,16 @@
+//! The numeric kernel: parameters, clutch matrices, eigen solvers, sweeps.
+//!
+//! Nothing here depends on Python. Units are SI; `sigma = Re(lambda)` in 1/s and a point is
+//! unstable when `sigma > STABILITY_RTOL * |lambda|` for some mode.
+
+pub mod clutch;
+pub mod eig;
+pub mod error;
+pub mod modes;
+pub mod params;
+pub mod roots;
+pub mod solve;
+pub mod sweep;
+
+pub use error::KernelError;
+pub use params::{ClutchParams, Param, NPARAM};

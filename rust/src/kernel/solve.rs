@@ -1,0 +1,168 @@
+//! The reported roots of one clutch point: matrices straight into the fixed-size solver.
+//!
+//! Undamped: eigenvalues `nu` of `M^-1/2 K M^-1/2` (6x6) then `lambda = sqrt(-nu)` as in
+//! [`super::roots`]. Damped (`alpha` or `beta` nonzero): the 12x12 first-order matrix of
+//! [`super::clutch::first_order_damped`], roots with `Im > 0`.
+
+use super::clutch::{first_order_damped, scaled_stiffness};
+use super::eig::{hqr, NoConvergence};
+use super::params::ClutchParams;
+use super::roots::{report_first_order, report_undamped};
+
+/// The six reported `(f_hz, sigma)` of a clutch, ascending `f_hz`.
+#[inline]
+pub fn clutch_roots(
+    p: &ClutchParams,
+    f_hz: &mut [f64],
+    sigma: &mut [f64],
+) -> Result<(), NoConvergence> {
+    if p.is_damped() {
+        let mut a = [[0.0; 12]; 12];
+        first_order_damped(p, &mut a);
+        let (mut re, mut im) = ([0.0; 12], [0.0; 12]);
+        hqr::eigvals(&mut a, &mut re, &mut im)?;
+        report_first_order(&re, &im, f_hz, sigma);
+    } else {
+        let mut a = [[0.0; 6]; 6];
+        scaled_stiffness(p, &mut a);
+        let (mut re, mut im) = ([0.0; 6], [0.0; 6]);
+        hqr::eigvals(&mut a, &mut re, &mut im)?;
+        report_undamped(&re, &im, f_hz, sigma);
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::clutch::{matrices, tests::sample};
+    use crate::kernel::modes::clutch_modes;
+    use crate::kernel::roots::STABILITY_RTOL;
+    use faer::c64;
+    use proptest::prelude::*;
+
+    fn roots(p: &ClutchParams) -> ([f64; 6], [f64; 6]) {
+        let (mut f, mut s) = ([0.0; 6], [0.0; 6]);
+        clutch_roots(p, &mut f, &mut s).unwrap();
+        (f, s)
+    }
+
+    /// gamma = 1 and a rigid plate (k_f -> inf): the wobbling pair is
+    /// nu = (r^2 k_c/2 +/- i mu l r k_c/2) / I (issue 2, closed form).
+    #[test]
+    fn rigid_symmetric_plate_closed_form() {
+        let p = ClutchParams { gamma: 1.0, k_f: 1e13, ..sample() };
+        let d = p.derived();
+        let (a, b) = (d.r * d.r * p.k_c / 2.0 / d.i_x, p.mu * p.l * d.r * p.k_c / 2.0 / d.i_x);
+        let (f, s) = roots(&p);
+        for nu_im in [b, -b] {
+            let (sig, om) = crate::kernel::roots::root_from_nu(a, nu_im);
+            let hit = (0..6).any(|k| {
+                (f[k] * 2.0 * std::f64::consts::PI - om).abs() < 1e-6 * om
+                    && (s[k] - sig).abs() < 1e-6 * sig.abs()
+            });
+            assert!(hit, "no root near sigma={sig}, omega={om}: {f:?} {s:?}");
+        }
+    }
+
+    #[test]
+    fn serial_equals_parallel() {
+        use crate::kernel::sweep::{run_owned, Axis, ClutchModel, Grid};
+        let base = sample().to_array();
+        let mu: Vec<f64> = (0..61).map(|i| i as f64 * 0.01).collect();
+        let kf: Vec<f64> = (0..17).map(|i| 1e6 * (1.0 + i as f64)).collect();
+        let grid = Grid::new(&base, vec![Axis { slot: 0, values: &mu }, Axis { slot: 1, values: &kf }]).unwrap();
+        let n = 61 * 17;
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let a = one.install(|| run_owned(&ClutchModel, &grid, 0, n).unwrap());
+        let b = two.install(|| run_owned(&ClutchModel, &grid, 0, n).unwrap());
+        assert!(a.0.iter().zip(&b.0).all(|(x, y)| x.to_bits() == y.to_bits()));
+        assert!(a.1.iter().zip(&b.1).all(|(x, y)| x.to_bits() == y.to_bits()));
+        // last axis fastest: point 17*3 + 5 is mu[3], k_f[5]
+        let p = ClutchParams { mu: mu[3], k_f: kf[5], ..sample() };
+        let (f, s) = roots(&p);
+        assert_eq!(&a.0[(17 * 3 + 5) * 6..(17 * 3 + 6) * 6], &f);
+        assert_eq!(&a.1[(17 * 3 + 5) * 6..(17 * 3 + 6) * 6], &s);
+    }
+
+    #[test]
+    fn non_finite_point_is_flagged_not_fatal() {
+        use crate::kernel::sweep::{run_owned, Axis, ClutchModel, Scattered};
+        let base = sample().to_array();
+        let mu = [0.1, f64::NAN, 0.3];
+        let src = Scattered::new(&base, vec![Axis { slot: 0, values: &mu }]).unwrap();
+        let (f, _, ok) = run_owned(&ClutchModel, &src, 0, 3).unwrap();
+        assert_eq!(ok, vec![true, false, true]);
+        assert!(f[6..12].iter().all(|x| x.is_nan()) && f[..6].iter().all(|x| x.is_finite()));
+    }
+
+    fn arb_params() -> impl Strategy<Value = ClutchParams> {
+        (
+            0.0f64..1.0,
+            5.0f64..8.0,
+            6.0f64..8.0,
+            0.5f64..1.5,
+            0.03f64..0.09,
+            0.01f64..0.05,
+            0.002f64..0.02,
+        )
+            .prop_map(|(mu, lkf, lkc, gamma, ri, dr, l)| ClutchParams {
+                mu,
+                k_f: 10f64.powf(lkf),
+                k_c: 10f64.powf(lkc),
+                gamma,
+                r_i: ri,
+                r_o: ri + dr,
+                l,
+                ..sample()
+            })
+    }
+
+    proptest! {
+        #[test]
+        fn mu_zero_roots_are_purely_imaginary(p in arb_params()) {
+            let (f, s) = roots(&ClutchParams { mu: 0.0, ..p });
+            for k in 0..6 {
+                let lam = (2.0 * std::f64::consts::PI * f[k]).hypot(s[k]);
+                prop_assert!(s[k].abs() <= STABILITY_RTOL * lam, "sigma {} at f {}", s[k], f[k]);
+                prop_assert!(f[k] > 0.0);
+            }
+        }
+
+        /// Every reported root makes K + lambda^2 M singular, with the eigenvector from the
+        /// independent faer path; and the fast path's roots equal the faer path's.
+        #[test]
+        fn eigenpair_residuals_small(p in arb_params()) {
+            let (m, k) = matrices(&p);
+            let (f, s) = roots(&p);
+            let modes = clutch_modes(&p).unwrap();
+            for (j, md) in modes.iter().enumerate() {
+                let lam = md.lambda;
+                let mut worst: f64 = 0.0;
+                for i in 0..6 {
+                    let mut r = c64::new(0.0, 0.0);
+                    for c in 0..6 {
+                        r += (lam * lam * m[(i, c)] + k[(i, c)]) * md.shape[c];
+                    }
+                    let scale: f64 = (0..6).map(|c| (k[(i, c)].abs() + lam.norm_sqr() * m[(i, c)].abs()) * md.shape[c].norm()).sum();
+                    worst = worst.max(r.norm() / scale);
+                }
+                prop_assert!(worst < 1e-10, "mode {j}: residual {worst}");
+                let lam_abs = lam.norm();
+                // near a coalescence the roots are sqrt(eps)-sensitive
+                prop_assert!((md.f_hz - f[j]).abs() * 2.0 * std::f64::consts::PI < 1e-6 * lam_abs);
+                prop_assert!((md.sigma - s[j]).abs() < 1e-6 * lam_abs);
+            }
+        }
+
+        /// nu of M^-1 K: conjugate pairs report sigma and -sigma at one frequency, so the
+        /// sum of sigma over all modes vanishes (trace of the friction part is zero).
+        #[test]
+        fn sigmas_sum_to_zero(p in arb_params()) {
+            let (f, s) = roots(&p);
+            let lam_max = f.iter().fold(0.0f64, |a, &x| a.max(x)) * 2.0 * std::f64::consts::PI;
+            prop_assert!(s.iter().sum::<f64>().abs() < 1e-8 * lam_max);
+        }
+    }
+}

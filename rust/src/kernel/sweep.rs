@@ -1,0 +1,215 @@
+//! Parallel evaluation of a model over many parameter points.
+//!
+//! A [`Model`] maps a flat parameter vector to `n_modes` reported roots. A [`PointSource`]
+//! says which parameter vector point `i` is: a cartesian [`Grid`] (last axis fastest) or
+//! [`Scattered`] columns of equal length. [`run`] evaluates points `start..end` into
+//! caller-owned column buffers, in fixed chunks through rayon's indexed iterators, so the
+//! output is bit-identical for any thread count. A point whose eigen solve does not converge
+//! gets NaN roots and `converged = false`; the sweep goes on.
+
+use rayon::prelude::*;
+
+use super::error::{KernelError, Result};
+use super::params::{ClutchParams, NPARAM, PARAM_NAMES};
+use super::solve::clutch_roots;
+
+/// Points per rayon task: large enough to amortise scheduling, small enough to balance.
+pub const CHUNK: usize = 512;
+
+pub trait Model: Sync {
+    fn n_params(&self) -> usize;
+    fn n_modes(&self) -> usize;
+    /// Reported roots at parameters `p`, sorted by ascending `f_hz`; `false` when the eigen
+    /// iteration did not converge.
+    fn roots(&self, p: &[f64], f_hz: &mut [f64], sigma: &mut [f64]) -> bool;
+}
+
+/// The paper's clutch, damped when `alpha` or `beta` is nonzero.
+pub struct ClutchModel;
+
+impl Model for ClutchModel {
+    fn n_params(&self) -> usize {
+        NPARAM
+    }
+    fn n_modes(&self) -> usize {
+        6
+    }
+    #[inline]
+    fn roots(&self, p: &[f64], f_hz: &mut [f64], sigma: &mut [f64]) -> bool {
+        let Ok(v) = <&[f64; NPARAM]>::try_from(p) else {
+            return false;
+        };
+        clutch_roots(&ClutchParams::from_array_unchecked(v), f_hz, sigma).is_ok()
+    }
+}
+
+pub trait PointSource: Sync {
+    fn len(&self) -> u64;
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    fn base(&self) -> &[f64];
+    /// Overwrite the varying slots of `p` (which starts as a copy of `base`) for point `idx`.
+    fn fill(&self, idx: u64, p: &mut [f64]);
+}
+
+/// One varying parameter: its slot in the flat vector and its values.
+#[derive(Debug, Clone, Copy)]
+pub struct Axis<'a> {
+    pub slot: usize,
+    pub values: &'a [f64],
+}
+
+fn check_slots(n_params: usize, axes: &[Axis<'_>]) -> Result<()> {
+    for (k, a) in axes.iter().enumerate() {
+        if a.slot >= n_params {
+            return Err(KernelError::Shape(format!("axis slot {} >= {n_params}", a.slot)));
+        }
+        if axes[..k].iter().any(|b| b.slot == a.slot) {
+            let name = PARAM_NAMES.get(a.slot).copied().unwrap_or("?");
+            return Err(KernelError::Shape(format!("parameter slot {} ({name}) given twice", a.slot)));
+        }
+    }
+    Ok(())
+}
+
+/// Cartesian product of the axes; point index = row-major flat index (last axis fastest).
+pub struct Grid<'a> {
+    base: &'a [f64],
+    axes: Vec<Axis<'a>>,
+    len: u64,
+}
+
+impl<'a> Grid<'a> {
+    pub fn new(base: &'a [f64], axes: Vec<Axis<'a>>) -> Result<Self> {
+        check_slots(base.len(), &axes)?;
+        let mut len: u64 = 1;
+        for a in &axes {
+            len = len
+                .checked_mul(a.values.len() as u64)
+                .ok_or_else(|| KernelError::TooLarge("number of grid points overflows u64".into()))?;
+        }
+        Ok(Grid { base, axes, len })
+    }
+}
+
+impl PointSource for Grid<'_> {
+    fn len(&self) -> u64 {
+        self.len
+    }
+    fn base(&self) -> &[f64] {
+        self.base
+    }
+    #[inline]
+    fn fill(&self, mut idx: u64, p: &mut [f64]) {
+        for a in self.axes.iter().rev() {
+            let n = a.values.len() as u64;
+            p[a.slot] = a.values[(idx % n) as usize];
+            idx /= n;
+        }
+    }
+}
+
+/// Equal-length columns: point `i` takes element `i` of every column.
+pub struct Scattered<'a> {
+    base: &'a [f64],
+    cols: Vec<Axis<'a>>,
+    len: u64,
+}
+
+impl<'a> Scattered<'a> {
+    pub fn new(base: &'a [f64], cols: Vec<Axis<'a>>) -> Result<Self> {
+        check_slots(base.len(), &cols)?;
+        let len = cols.first().map_or(1, |c| c.values.len());
+        if let Some(c) = cols.iter().find(|c| c.values.len() != len) {
+            return Err(KernelError::Shape(format!(
+                "column lengths differ: {} and {}",
+                len,
+                c.values.len()
+            )));
+        }
+        Ok(Scattered { base, cols, len: len as u64 })
+    }
+}
+
+impl PointSource for Scattered<'_> {
+    fn len(&self) -> u64 {
+        self.len
+    }
+    fn base(&self) -> &[f64] {
+        self.base
+    }
+    #[inline]
+    fn fill(&self, idx: u64, p: &mut [f64]) {
+        for c in &self.cols {
+            p[c.slot] = c.values[idx as usize];
+        }
+    }
+}
+
+/// Column buffers for `n` points: `f_hz`, `sigma` of length `n * n_modes` (point-major),
+/// `converged` of length `n`.
+pub struct Columns<'b> {
+    pub f_hz: &'b mut [f64],
+    pub sigma: &'b mut [f64],
+    pub converged: &'b mut [bool],
+}
+
+/// Evaluate points `start..start + out.converged.len()` of `src` into `out`, in parallel.
+pub fn run<M: Model, S: PointSource>(model: &M, src: &S, start: u64, out: Columns<'_>) -> Result<()> {
+    let m = model.n_modes();
+    let n = out.converged.len();
+    if src.base().len() != model.n_params() {
+        return Err(KernelError::Shape(format!(
+            "base has {} parameters, model takes {}",
+            src.base().len(),
+            model.n_params()
+        )));
+    }
+    if out.f_hz.len() != n * m || out.sigma.len() != n * m {
+        return Err(KernelError::Shape("output buffers do not match the point count".into()));
+    }
+    if start.checked_add(n as u64).is_none_or(|e| e > src.len()) {
+        return Err(KernelError::Shape(format!(
+            "points {start}..{start}+{n} outside 0..{}",
+            src.len()
+        )));
+    }
+    out.f_hz
+        .par_chunks_mut(CHUNK * m)
+        .zip(out.sigma.par_chunks_mut(CHUNK * m))
+        .zip(out.converged.par_chunks_mut(CHUNK))
+        .enumerate()
+        .for_each(|(c, ((f, s), ok))| {
+            let mut p = src.base().to_vec();
+            let first = start + (c * CHUNK) as u64;
+            for (i, okay) in ok.iter_mut().enumerate() {
+                src.fill(first + i as u64, &mut p);
+                let (fi, si) = (&mut f[i * m..(i + 1) * m], &mut s[i * m..(i + 1) * m]);
+                *okay = model.roots(&p, fi, si);
+                if !*okay {
+                    fi.fill(f64::NAN);
+                    si.fill(f64::NAN);
+                }
+            }
+        });
+    Ok(())
+}
+
+/// Owned-output convenience for tests and single-shot callers.
+pub fn run_owned<M: Model, S: PointSource>(
+    model: &M,
+    src: &S,
+    start: u64,
+    n: usize,
+) -> Result<(Vec<f64>, Vec<f64>, Vec<bool>)> {
+    let m = model.n_modes();
+    let (mut f, mut s, mut ok) = (vec![0.0; n * m], vec![0.0; n * m], vec![false; n]);
+    run(
+        model,
+        src,
+        start,
+        Columns { f_hz: &mut f, sigma: &mut s, converged: &mut ok },
+    )?;
+    Ok((f, s, ok))
+}

@@ -1,0 +1,116 @@
+//! Long-running sweeps. Every one goes through [`interruptible`]: the GIL is released while
+//! a batch of points runs on rayon's pool, and between batches the GIL is taken back to
+//! check for Ctrl-C, which becomes `KeyboardInterrupt`.
+
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
+use pyo3::prelude::*;
+
+use super::errors::to_pyerr;
+use crate::kernel::params::{ClutchParams, NPARAM};
+use crate::kernel::sweep::{run, Axis, ClutchModel, Columns, Grid, PointSource, Scattered};
+use crate::kernel::KernelError;
+
+/// Points per GIL-free batch: ~50 ms of work on two cores, so Ctrl-C answers fast.
+pub const BATCH: usize = 1 << 15;
+
+type Out<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<bool>>,
+);
+
+fn alloc<T: Clone>(py: Python<'_>, n: usize, v: T) -> PyResult<Vec<T>> {
+    let mut out = Vec::new();
+    out.try_reserve_exact(n).map_err(|_| {
+        to_pyerr(py, KernelError::TooLarge(format!("cannot allocate {n} result values")))
+    })?;
+    out.resize(n, v);
+    Ok(out)
+}
+
+fn interruptible<'py, S: PointSource>(py: Python<'py>, src: &S, start: u64, count: u64) -> PyResult<Out<'py>> {
+    let m = 6usize;
+    let n = usize::try_from(count)
+        .ok()
+        .filter(|n| n.checked_mul(m).is_some())
+        .ok_or_else(|| to_pyerr(py, KernelError::TooLarge(format!("{count} points"))))?;
+    if start.checked_add(count).is_none_or(|e| e > src.len()) {
+        return Err(to_pyerr(
+            py,
+            KernelError::Shape(format!("points {start}..{start}+{count} outside 0..{}", src.len())),
+        ));
+    }
+    let mut f = alloc(py, n * m, 0.0f64)?;
+    let mut s = alloc(py, n * m, 0.0f64)?;
+    let mut ok = alloc(py, n, false)?;
+    let mut done = 0usize;
+    while done < n {
+        let b = BATCH.min(n - done);
+        let cols = Columns {
+            f_hz: &mut f[done * m..(done + b) * m],
+            sigma: &mut s[done * m..(done + b) * m],
+            converged: &mut ok[done..done + b],
+        };
+        let first = start + done as u64;
+        py.detach(|| run(&ClutchModel, src, first, cols)).map_err(|e| to_pyerr(py, e))?;
+        done += b;
+        py.check_signals()?;
+    }
+    Ok((f.into_pyarray(py), s.into_pyarray(py), ok.into_pyarray(py)))
+}
+
+fn base_of(py: Python<'_>, base: &PyReadonlyArray1<'_, f64>) -> PyResult<Vec<f64>> {
+    let v = base.as_slice()?.to_vec();
+    let arr: &[f64; NPARAM] = v.as_slice().try_into().map_err(|_| {
+        to_pyerr(py, KernelError::Shape(format!("expected {NPARAM} parameters, got {}", v.len())))
+    })?;
+    ClutchParams::from_array(arr).map_err(|e| to_pyerr(py, e))?;
+    Ok(v)
+}
+
+fn axes_of<'a>(slots: &[usize], values: &'a [PyReadonlyArray1<'_, f64>]) -> PyResult<Vec<Axis<'a>>> {
+    slots
+        .iter()
+        .zip(values)
+        .map(|(&slot, v)| Ok(Axis { slot, values: v.as_slice()? }))
+        .collect()
+}
+
+/// Points `start..start+count` of the cartesian grid (last axis fastest):
+/// `(f_hz, sigma, converged)`, point-major, 6 modes per point.
+#[pyfunction(name = "sweep_grid")]
+pub fn sweep_grid_py<'py>(
+    py: Python<'py>,
+    base: PyReadonlyArray1<'py, f64>,
+    slots: Vec<usize>,
+    values: Vec<PyReadonlyArray1<'py, f64>>,
+    start: u64,
+    count: u64,
+) -> PyResult<Out<'py>> {
+    let base = base_of(py, &base)?;
+    let axes = axes_of(&slots, &values)?;
+    let grid = Grid::new(&base, axes).map_err(|e| to_pyerr(py, e))?;
+    interruptible(py, &grid, start, count)
+}
+
+/// Points `start..start+count` of equal-length columns.
+#[pyfunction(name = "evaluate_points")]
+pub fn evaluate_points_py<'py>(
+    py: Python<'py>,
+    base: PyReadonlyArray1<'py, f64>,
+    slots: Vec<usize>,
+    values: Vec<PyReadonlyArray1<'py, f64>>,
+    start: u64,
+    count: u64,
+) -> PyResult<Out<'py>> {
+    let base = base_of(py, &base)?;
+    let cols = axes_of(&slots, &values)?;
+    let src = Scattered::new(&base, cols).map_err(|e| to_pyerr(py, e))?;
+    interruptible(py, &src, start, count)
+}
+
+/// Threads in rayon's global pool (`RAYON_NUM_THREADS`, else the core count).
+#[pyfunction(name = "num_threads")]
+pub fn num_threads_py() -> usize {
+    rayon::current_num_threads()
+}
