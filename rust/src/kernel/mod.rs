@@ -11,6 +11,7 @@ pub mod params;
 pub mod roots;
 pub mod solve;
 pub mod sweep;
+pub mod time;
 
 pub use error::KernelError;
 pub use params::{ClutchParams, Param, NPARAM};

@@ -7,6 +7,7 @@
 mod arrays;
 mod errors;
 mod run;
+mod time;
 
 use pyo3::prelude::*;
 
@@ -23,5 +24,6 @@ fn _eekrs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::sweep_grid_py, m)?)?;
     m.add_function(wrap_pyfunction!(run::evaluate_points_py, m)?)?;
     m.add_function(wrap_pyfunction!(run::num_threads_py, m)?)?;
+    time::register(m)?;
     Ok(())
 }

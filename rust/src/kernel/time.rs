@@ -1,0 +1,1 @@
+//! Time response (placeholder; filled by the dynamics work).
