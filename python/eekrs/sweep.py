@@ -9,7 +9,10 @@ Long format: one row per (point, mode): the varying parameters (Float64, in call
 ``f_hz`` within a point unless ``track=True``), ``f_hz`` [Hz], ``sigma`` [1/s] and
 ``converged`` (False where the eigen iteration hit its bound; ``f_hz``/``sigma`` are NaN
 there). ``summary=True``: one row per point with ``sigma_max``, ``f_hz_at_max``,
-``unstable`` (``sigma_max > STABILITY_RTOL * |lambda|``) and ``converged``.
+``unstable`` (``sigma_max > STABILITY_RTOL * |lambda|``), ``pair_disc`` (the smallest signed
+discriminant of a pair of eigenvalues of ``M^-1 K``, relative: > 0 while every pair is
+distinct and real, < 0 once a pair has coalesced into flutter; smooth through the boundary,
+so contour it rather than the square-root-shaped ``sigma_max``) and ``converged``.
 """
 
 from __future__ import annotations
@@ -128,6 +131,7 @@ def _frame(
             "sigma_max": smax,
             "f_hz_at_max": fmax,
             "unstable": unstable,
+            "pair_disc": _pair_disc(f2, s2),
             "converged": ok,
         }
         return pl.DataFrame(cols)
@@ -140,6 +144,24 @@ def _frame(
         "converged": np.repeat(ok, NMODES),
     }
     return pl.DataFrame(cols)
+
+
+def _pair_disc(f2: npt.NDArray[np.float64], s2: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """Smallest signed discriminant ``Re((nu_i - nu_j)^2) / max|nu|^2`` over mode pairs.
+
+    With ``nu = -lambda^2`` the eigenvalues of ``M^-1 K``: positive while all pairs are real
+    (distinct frequencies), negative once a pair has coalesced into flutter, and smooth
+    through the coalescence, so its zero contour is the stability boundary. Meaningful for
+    undamped points only.
+    """
+    lam = s2 + 2j * np.pi * f2
+    nu = -(lam**2)
+    i, j = np.triu_indices(NMODES, 1)
+    d = ((nu[:, i] - nu[:, j]) ** 2).real
+    scale = np.max(np.abs(nu), axis=1) ** 2
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out: npt.NDArray[np.float64] = d.min(axis=1) / scale
+    return out
 
 
 def _chunks(n: int, size: int) -> Iterator[tuple[int, int]]:
