@@ -6,10 +6,10 @@ import os
 import sys
 from typing import Any
 
+import eekrs
 import numpy as np
 import pytest
-
-import eekrs
+from scipy.optimize import linear_sum_assignment
 
 sys.path.insert(0, os.path.dirname(__file__))
 
@@ -43,6 +43,20 @@ def random_points(rng: np.random.Generator, n: int, overrides: bool = False) -> 
     return cols
 
 
+def matched_errors(got: np.ndarray, ref: np.ndarray) -> np.ndarray:
+    """Per point and root, ``|got - ref| / |ref|`` after optimal matching of the roots.
+
+    ``got`` and ``ref`` have shape (n, 6); matching makes the result independent of how
+    near-ties (a conjugate pair's two partners) happen to be ordered.
+    """
+    err = np.empty(ref.shape)
+    for i in range(ref.shape[0]):
+        cost = np.abs(got[i][:, None] - ref[i][None, :])
+        rows, cols = linear_sum_assignment(cost)
+        err[i, cols] = cost[rows, cols] / np.abs(ref[i, cols])
+    return err
+
+
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(20021)
@@ -58,11 +72,20 @@ def plate_v() -> eekrs.Clutch:
     return eekrs.plate_v()
 
 
-@pytest.hookimpl(hookwrapper=True)
+def pytest_configure(config: pytest.Config) -> None:
+    # Hypothesis touches mypy_extensions.TypedDict while printing a failing example; under
+    # filterwarnings = error that DeprecationWarning would turn a test failure into an
+    # INTERNALERROR.
+    config.addinivalue_line(
+        "filterwarnings", "ignore:mypy_extensions.TypedDict is deprecated:DeprecationWarning"
+    )
+
+
+@pytest.hookimpl(wrapper=True)
 def pytest_runtest_makereport(item: pytest.Item, call: pytest.CallInfo[None]) -> Any:
     """A Rust panic reaching Python is a bug: say so loudly in the report."""
-    outcome = yield
-    report = outcome.get_result()
+    report = yield
     if call.excinfo is not None and call.excinfo.typename == "PanicException":
         report.outcome = "failed"
         report.longrepr = f"pyo3 PanicException reached Python (a Rust panic): {call.excinfo}"
+    return report

@@ -32,7 +32,7 @@ def _broadcast(p: Mapping[str, Any]) -> dict[str, Array]:
 def derived(p: Mapping[str, Any]) -> dict[str, Array]:
     """``m, m_f, I_x, I_y, r`` from the annulus geometry, overrides taking precedence."""
     q = _broadcast(p)
-    r_i, r_o, l, rho = q["r_i"], q["r_o"], q["l"], q["rho"]
+    r_i, r_o, l, rho = q["r_i"], q["r_o"], q["l"], q["rho"]  # noqa: E741
     m = rho * np.pi * (r_o**2 - r_i**2) * (2 * l)
     inertia = m * (r_o**2 + r_i**2) / 4 + m * (2 * l) ** 2 / 12
     out = {
@@ -52,7 +52,7 @@ def matrices(p: Mapping[str, Any]) -> tuple[Array, Array]:
     """``(M, K)``, each of shape ``stack + (6, 6)``, typed in from MODEL.md's table."""
     q = _broadcast(p)
     d = derived(q)
-    mu, k_f, k_c, g, l = q["mu"], q["k_f"], q["k_c"], q["gamma"], q["l"]
+    mu, k_f, k_c, g, l = q["mu"], q["k_f"], q["k_c"], q["gamma"], q["l"]  # noqa: E741
     r = d["r"]
     k_xf = k_c / 4
     k_xr = k_c / 4

@@ -5,13 +5,12 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import eekrs
 import numpy as np
 import numpy_model as nm
 import polars as pl
 import pytest
 from conftest import random_points
-
-import eekrs
 
 
 def test_clutch_is_frozen(plate_g: eekrs.Clutch) -> None:
@@ -47,7 +46,7 @@ def test_replace_returns_new_validated_copy(plate_g: eekrs.Clutch) -> None:
 
 def test_derived_closed_forms(plate_g: eekrs.Clutch) -> None:
     d = plate_g.derived()
-    r_i, r_o, l, rho = 0.0733, 0.1295, 0.00585, 7300.0
+    r_i, r_o, l, rho = 0.0733, 0.1295, 0.00585, 7300.0  # noqa: E741
     m = rho * math.pi * (r_o**2 - r_i**2) * 2 * l
     inertia = m * (r_o**2 + r_i**2) / 4 + m * (2 * l) ** 2 / 12
     assert set(d) == {"m", "m_f", "I_x", "I_y", "r"}
@@ -122,6 +121,15 @@ def test_eigen_conservative_at_mu_zero(plate_g: eekrs.Clutch) -> None:
     np.testing.assert_array_less(np.abs(df["sigma"].to_numpy()), 1e-8 * lam)
 
 
+def test_neutral_modes_report_positive_zero(plate_g: eekrs.Clutch) -> None:
+    """sigma of a neutral mode is +0.0, not -0.0 (the kernel adds 0.0 to clean it up)."""
+    for c in (plate_g, plate_g.replace(mu=0.0)):
+        df = eekrs.eigen(c)
+        s = df["sigma"].to_numpy()
+        assert not np.signbit(s[s == 0]).any(), s
+        assert not np.signbit(df["f_hz"].to_numpy()).any()
+
+
 def test_mass_proportional_damping_shifts_sigma(plate_g: eekrs.Clutch) -> None:
     # C = alpha M: lambda = -alpha/2 +/- i sqrt(nu - alpha^2/4) for each nu of M^-1 K.
     alpha = 3.0
@@ -181,7 +189,9 @@ def _check_modes(c: eekrs.Clutch) -> float:
     return worst
 
 
-def test_modes_normalised_and_residual_small(plate_g: eekrs.Clutch, rng: np.random.Generator) -> None:
+def test_modes_normalised_and_residual_small(
+    plate_g: eekrs.Clutch, rng: np.random.Generator
+) -> None:
     worst = _check_modes(plate_g)
     worst = max(worst, _check_modes(plate_g.replace(mu=0.0)))
     cols = random_points(rng, 40)

@@ -7,13 +7,12 @@ from __future__ import annotations
 
 from typing import Any
 
+import eekrs
 import numpy as np
 import numpy_model as nm
 import pytest
+from conftest import matched_errors as _matched_errors
 from conftest import random_points
-from scipy.optimize import linear_sum_assignment
-
-import eekrs
 
 N_POINTS = 200
 EPS = np.finfo(np.float64).eps
@@ -58,16 +57,6 @@ def _columns(points: list[dict[str, Any]]) -> dict[str, np.ndarray]:
 
 def _lam(f: np.ndarray, s: np.ndarray) -> np.ndarray:
     return s + 2j * np.pi * f
-
-
-def _matched_errors(got: np.ndarray, ref: np.ndarray) -> np.ndarray:
-    """Per-point, per-root |got - ref| / |ref| after optimal matching (ties in order)."""
-    err = np.empty(ref.shape)
-    for i in range(ref.shape[0]):
-        cost = np.abs(got[i][:, None] - ref[i][None, :])
-        rows, cols = linear_sum_assignment(cost)
-        err[i, cols] = cost[rows, cols] / np.abs(ref[i, cols])
-    return err
 
 
 def _check_roots(label: str, got: np.ndarray, cols: dict[str, np.ndarray]) -> None:

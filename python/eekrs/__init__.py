@@ -7,10 +7,12 @@ returned as Polars DataFrames. Units are SI; a mode is unstable when ``sigma > 0
 
 from __future__ import annotations
 
-from . import errors
+from . import errors, identify, plot
 from ._eekrs import __version__
 from ._parquet import read_metadata
 from .clutch import YOUNG_RATIO_V_G, Clutch, plate_g, plate_v
+from .critical import critical
+from .cushion import Cushion
 from .core import DOF_NAMES, STABILITY_RTOL, eigen, matrices, modes
 from .errors import (
     ConvergenceError,
@@ -27,18 +29,22 @@ __all__ = [
     "YOUNG_RATIO_V_G",
     "Clutch",
     "ConvergenceError",
+    "Cushion",
     "EekrsError",
     "GridTooLargeError",
     "InvalidParameterError",
     "NoCrossingError",
     "__version__",
+    "critical",
     "errors",
     "eigen",
     "evaluate",
+    "identify",
     "matrices",
     "modes",
     "plate_g",
     "plate_v",
+    "plot",
     "read_metadata",
     "sweep",
 ]

@@ -6,6 +6,7 @@ kg m^2, mass in kg, Rayleigh damping alpha in 1/s and beta in s.
 
 from __future__ import annotations
 
+import numbers
 from collections.abc import Iterable
 from typing import Any
 
@@ -48,14 +49,19 @@ def check_name(name: str, valid: Iterable[str] = PARAM_NAMES, what: str = "param
         raise InvalidParameterError(f"unknown {what} {name!r}; valid names: {', '.join(valid)}")
 
 
+def _is_number(value: Any) -> bool:
+    return isinstance(value, numbers.Real | np.floating | np.integer) and not isinstance(
+        value, bool | np.bool_
+    )
+
+
 def check_scalar(name: str, value: Any) -> float:
     """Return ``value`` as float after checking it against ``name``'s range."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
+    if not _is_number(value):
         raise InvalidParameterError(
             f"{name} = {value!r} is not a number; allowed: {allowed(name)}"
-        ) from None
+        )
+    v = float(value)
     lo, inclusive, _, meaning = RANGES[name]
     if not np.isfinite(v) or v < lo or (v == lo and not inclusive):
         raise InvalidParameterError(f"{name} = {v!r} ({meaning}) is invalid; allowed: {allowed(name)}")
@@ -64,6 +70,14 @@ def check_scalar(name: str, value: Any) -> float:
 
 def check_array(name: str, values: Any) -> npt.NDArray[np.float64]:
     """A contiguous float64 1-D copy of ``values``, every element checked."""
+    raw = np.asarray(values, dtype=object) if not isinstance(values, np.ndarray) else values
+    if raw.dtype == object or raw.dtype.kind not in "fiu":
+        flat = raw.ravel() if raw.ndim else raw.reshape(1)
+        for i, x in enumerate(flat):
+            if not _is_number(x):
+                raise InvalidParameterError(
+                    f"axis {name}[{i}] = {x!r} is not a number; allowed: {allowed(name)}"
+                )
     try:
         a = np.ascontiguousarray(values, dtype=np.float64)
     except (TypeError, ValueError):
@@ -79,6 +93,6 @@ def check_array(name: str, values: Any) -> npt.NDArray[np.float64]:
     if bad.any():
         i = int(np.argmax(bad))
         raise InvalidParameterError(
-            f"{name}[{i}] = {a[i]!r} ({meaning}) is invalid; allowed: {allowed(name)}"
+            f"{name}[{i}] = {float(a[i])!r} ({meaning}) is invalid; allowed: {allowed(name)}"
         )
     return a

@@ -42,7 +42,7 @@ class Cushion:
     --------
     >>> import eekrs
     >>> c = eekrs.Cushion.power_law(k_full=27.7e6, load_full=5000.0)
-    >>> round(c.stiffness(c.v_full) / 1e6, 3)
+    >>> round(float(c.stiffness(c.v_full)) / 1e6, 3)
     27.7
     >>> k_c, gamma = c.engagement(26e6, r=0.105, theta_x0=2.7e-4)
     >>> round(k_c / 1e6, 1), round(gamma, 3)

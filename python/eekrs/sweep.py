@@ -56,12 +56,14 @@ def _axes(base: Clutch, axes: Mapping[str, Any], grid: bool = True) -> Arrays:
     if grid or ri.size != ro.size:
         if ri.max() >= ro.min():
             raise InvalidParameterError(
-                f"r_i must be < r_o at every point: max r_i = {ri.max()!r} >= "
-                f"min r_o = {ro.min()!r}"
+                f"r_i must be < r_o at every point: max r_i = {float(ri.max())!r} >= "
+                f"min r_o = {float(ro.min())!r}"
             )
     elif (bad := ri >= ro).any():
         i = int(np.argmax(bad))
-        raise InvalidParameterError(f"r_i[{i}] = {ri[i]!r} must be < r_o[{i}] = {ro[i]!r}")
+        raise InvalidParameterError(
+            f"r_i[{i}] = {float(ri[i])!r} must be < r_o[{i}] = {float(ro[i])!r}"
+        )
     return out
 
 
@@ -91,30 +93,10 @@ def _guard_size(n_points: int, n_cols: int, summary: bool) -> None:
         )
 
 
-def _point_values(
-    arrays: Arrays, grid: bool, start: int, stop: int
-) -> dict[str, npt.NDArray[np.float64]]:
-    """Each varying parameter's value at points ``start..stop``."""
-    idx = np.arange(start, stop, dtype=np.int64)
-    if not grid:
-        return {k: v[start:stop] for k, v in arrays.items()}
-    out = {}
-    stride = 1
-    for name in reversed(list(arrays)):
-        v = arrays[name]
-        out[name] = v[(idx // stride) % v.size]
-        stride *= v.size
-    return {k: out[k] for k in arrays}
-
-
-def _frame(
-    values: Mapping[str, npt.NDArray[np.float64]],
-    start: int,
-    f: npt.NDArray[np.float64],
-    s: npt.NDArray[np.float64],
-    ok: npt.NDArray[np.bool_],
-    summary: bool,
-) -> pl.DataFrame:
+def _frame(names: list[str], cols: dict[str, Any], summary: bool) -> pl.DataFrame:
+    """The frame from the kernel's columns (moved from Rust, wrapped without copying)."""
+    f, s, ok, point = cols["f_hz"], cols["sigma"], cols["converged"], cols["point"]
+    values = {name: cols[f"axis{k}"] for k, name in enumerate(names)}
     n = ok.size
     if summary:
         f2, s2 = f.reshape(n, NMODES), s.reshape(n, NMODES)
@@ -125,25 +107,25 @@ def _frame(
         lam = np.hypot(2 * np.pi * fmax, smax)
         with np.errstate(invalid="ignore"):
             unstable = smax > _eekrs.STABILITY_RTOL * lam
-        cols: dict[str, Any] = dict(values)
-        cols |= {
-            "point": np.arange(start, start + n, dtype=np.int64),
+        out: dict[str, Any] = dict(values)
+        out |= {
+            "point": point,
             "sigma_max": smax,
             "f_hz_at_max": fmax,
             "unstable": unstable,
             "pair_disc": _pair_disc(f2, s2),
             "converged": ok,
         }
-        return pl.DataFrame(cols)
-    cols = {k: np.repeat(v, NMODES) for k, v in values.items()}
-    cols |= {
-        "point": np.repeat(np.arange(start, start + n, dtype=np.int64), NMODES),
+        return pl.DataFrame(out)
+    out = dict(values)
+    out |= {
+        "point": point,
         "mode": np.tile(np.arange(NMODES, dtype=np.int8), n),
         "f_hz": f,
         "sigma": s,
         "converged": np.repeat(ok, NMODES),
     }
-    return pl.DataFrame(cols)
+    return pl.DataFrame(out)
 
 
 def _pair_disc(f2: npt.NDArray[np.float64], s2: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
@@ -154,13 +136,13 @@ def _pair_disc(f2: npt.NDArray[np.float64], s2: npt.NDArray[np.float64]) -> npt.
     through the coalescence, so its zero contour is the stability boundary. Meaningful for
     undamped points only.
     """
-    lam = s2 + 2j * np.pi * f2
-    nu = -(lam**2)
-    i, j = np.triu_indices(NMODES, 1)
-    d = ((nu[:, i] - nu[:, j]) ** 2).real
-    scale = np.max(np.abs(nu), axis=1) ** 2
-    with np.errstate(invalid="ignore", divide="ignore"):
-        out: npt.NDArray[np.float64] = d.min(axis=1) / scale
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        lam = s2 + 2j * np.pi * f2
+        # scale before squaring so that extreme (valid) stiffnesses cannot overflow
+        lam = lam / np.max(np.abs(lam), axis=1, keepdims=True)
+        nu = -(lam**2)
+        i, j = np.triu_indices(NMODES, 1)
+        out: npt.NDArray[np.float64] = ((nu[:, i] - nu[:, j]) ** 2).real.min(axis=1)
     return out
 
 
@@ -187,8 +169,8 @@ def _run(
     vec = base.vector()
 
     def compute(start: int, stop: int) -> pl.DataFrame:
-        f, s, ok = kernel(vec, slots, vals, start, stop - start)
-        df = _frame(_point_values(arrays, grid, start, stop), start, f, s, ok, summary)
+        cols = kernel(vec, slots, vals, start, stop - start, not summary)
+        df = _frame(list(arrays), cols, summary)
         return post(df) if post is not None else df
 
     if chunk_points is not None and (not isinstance(chunk_points, int) or chunk_points < 1):

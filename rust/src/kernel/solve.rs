@@ -87,6 +87,33 @@ mod tests {
     }
 
     #[test]
+    fn axis_columns_match_fill() {
+        use crate::kernel::sweep::{axis_column, Axis, Grid, PointSource};
+        let base = sample().to_array();
+        let (a, b, c) = ([1.0, 2.0, 3.0], [10.0, 20.0], [100.0, 200.0, 300.0, 400.0]);
+        let grid = Grid::new(
+            &base,
+            vec![Axis { slot: 0, values: &a }, Axis { slot: 1, values: &b }, Axis { slot: 2, values: &c }],
+        )
+        .unwrap();
+        assert_eq!(grid.len(), 24);
+        for k in 0..3 {
+            let mut col = vec![0.0; 2 * 24];
+            axis_column(&grid, k, 0, 2, &mut col);
+            for idx in 0..24u64 {
+                let mut p = base.to_vec();
+                grid.fill(idx, &mut p);
+                assert_eq!(col[2 * idx as usize], p[k]);
+                assert_eq!(col[2 * idx as usize + 1], p[k]);
+            }
+        }
+        // last axis fastest
+        let mut p = base.to_vec();
+        grid.fill(5, &mut p);
+        assert_eq!((p[0], p[1], p[2]), (1.0, 20.0, 200.0));
+    }
+
+    #[test]
     fn non_finite_point_is_flagged_not_fatal() {
         use crate::kernel::sweep::{run_owned, Axis, ClutchModel, Scattered};
         let base = sample().to_array();

@@ -51,6 +51,10 @@ pub trait PointSource: Sync {
     fn base(&self) -> &[f64];
     /// Overwrite the varying slots of `p` (which starts as a copy of `base`) for point `idx`.
     fn fill(&self, idx: u64, p: &mut [f64]);
+    /// Number of varying parameters (axes or columns).
+    fn n_axes(&self) -> usize;
+    /// The value of varying parameter `axis` at point `idx`.
+    fn axis_value(&self, idx: u64, axis: usize) -> f64;
 }
 
 /// One varying parameter: its slot in the flat vector and its values.
@@ -77,6 +81,8 @@ fn check_slots(n_params: usize, axes: &[Axis<'_>]) -> Result<()> {
 pub struct Grid<'a> {
     base: &'a [f64],
     axes: Vec<Axis<'a>>,
+    /// Points between consecutive values of each axis (1 for the last).
+    strides: Vec<u64>,
     len: u64,
 }
 
@@ -84,12 +90,14 @@ impl<'a> Grid<'a> {
     pub fn new(base: &'a [f64], axes: Vec<Axis<'a>>) -> Result<Self> {
         check_slots(base.len(), &axes)?;
         let mut len: u64 = 1;
-        for a in &axes {
+        let mut strides = vec![1u64; axes.len()];
+        for (k, a) in axes.iter().enumerate().rev() {
+            strides[k] = len;
             len = len
                 .checked_mul(a.values.len() as u64)
                 .ok_or_else(|| KernelError::TooLarge("number of grid points overflows u64".into()))?;
         }
-        Ok(Grid { base, axes, len })
+        Ok(Grid { base, axes, strides, len })
     }
 }
 
@@ -107,6 +115,14 @@ impl PointSource for Grid<'_> {
             p[a.slot] = a.values[(idx % n) as usize];
             idx /= n;
         }
+    }
+    fn n_axes(&self) -> usize {
+        self.axes.len()
+    }
+    #[inline]
+    fn axis_value(&self, idx: u64, axis: usize) -> f64 {
+        let a = &self.axes[axis];
+        a.values[((idx / self.strides[axis]) % a.values.len() as u64) as usize]
     }
 }
 
@@ -144,6 +160,13 @@ impl PointSource for Scattered<'_> {
         for c in &self.cols {
             p[c.slot] = c.values[idx as usize];
         }
+    }
+    fn n_axes(&self) -> usize {
+        self.cols.len()
+    }
+    #[inline]
+    fn axis_value(&self, idx: u64, axis: usize) -> f64 {
+        self.cols[axis].values[idx as usize]
     }
 }
 
@@ -194,6 +217,17 @@ pub fn run<M: Model, S: PointSource>(model: &M, src: &S, start: u64, out: Column
             }
         });
     Ok(())
+}
+
+/// Fill `out` (length `n * rep`) with varying parameter `axis` of points `start..start+n`,
+/// each value repeated `rep` times (6 for long-format frames, 1 for one row per point).
+pub fn axis_column<S: PointSource>(src: &S, axis: usize, start: u64, rep: usize, out: &mut [f64]) {
+    out.par_chunks_mut(CHUNK * rep).enumerate().for_each(|(c, chunk)| {
+        let first = start + (c * CHUNK) as u64;
+        for (i, row) in chunk.chunks_mut(rep).enumerate() {
+            row.fill(src.axis_value(first + i as u64, axis));
+        }
+    });
 }
 
 /// Owned-output convenience for tests and single-shot callers.

@@ -2,22 +2,20 @@
 //! a batch of points runs on rayon's pool, and between batches the GIL is taken back to
 //! check for Ctrl-C, which becomes `KeyboardInterrupt`.
 
-use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
+use numpy::{IntoPyArray, PyReadonlyArray1};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use rayon::prelude::*;
 
 use super::errors::to_pyerr;
 use crate::kernel::params::{ClutchParams, NPARAM};
-use crate::kernel::sweep::{run, Axis, ClutchModel, Columns, Grid, PointSource, Scattered};
+use crate::kernel::sweep::{
+    axis_column, run, Axis, ClutchModel, Columns, Grid, PointSource, Scattered, CHUNK,
+};
 use crate::kernel::KernelError;
 
 /// Points per GIL-free batch: ~50 ms of work on two cores, so Ctrl-C answers fast.
 pub const BATCH: usize = 1 << 15;
-
-type Out<'py> = (
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<bool>>,
-);
 
 fn alloc<T: Clone>(py: Python<'_>, n: usize, v: T) -> PyResult<Vec<T>> {
     let mut out = Vec::new();
@@ -28,7 +26,16 @@ fn alloc<T: Clone>(py: Python<'_>, n: usize, v: T) -> PyResult<Vec<T>> {
     Ok(out)
 }
 
-fn interruptible<'py, S: PointSource>(py: Python<'py>, src: &S, start: u64, count: u64) -> PyResult<Out<'py>> {
+/// Evaluate points `start..start+count` and return the frame's columns as a dict of NumPy
+/// arrays: `f_hz`, `sigma` (6 per point), `converged` (1 per point), `point` and one
+/// `axis{k}` column per varying parameter, repeated 6 times per point when `long`.
+fn interruptible<'py, S: PointSource>(
+    py: Python<'py>,
+    src: &S,
+    start: u64,
+    count: u64,
+    long: bool,
+) -> PyResult<Bound<'py, PyDict>> {
     let m = 6usize;
     let n = usize::try_from(count)
         .ok()
@@ -56,7 +63,28 @@ fn interruptible<'py, S: PointSource>(py: Python<'py>, src: &S, start: u64, coun
         done += b;
         py.check_signals()?;
     }
-    Ok((f.into_pyarray(py), s.into_pyarray(py), ok.into_pyarray(py)))
+    let rep = if long { m } else { 1 };
+    let rows = n * rep;
+    let out = PyDict::new(py);
+    for k in 0..src.n_axes() {
+        let mut col = alloc(py, rows, 0.0f64)?;
+        py.detach(|| axis_column(src, k, start, rep, &mut col));
+        out.set_item(format!("axis{k}"), col.into_pyarray(py))?;
+    }
+    let mut point = alloc(py, rows, 0i64)?;
+    py.detach(|| {
+        point.par_chunks_mut(CHUNK * rep).enumerate().for_each(|(c, chunk)| {
+            let first = start as i64 + (c * CHUNK) as i64;
+            for (i, row) in chunk.chunks_mut(rep).enumerate() {
+                row.fill(first + i as i64);
+            }
+        })
+    });
+    out.set_item("point", point.into_pyarray(py))?;
+    out.set_item("f_hz", f.into_pyarray(py))?;
+    out.set_item("sigma", s.into_pyarray(py))?;
+    out.set_item("converged", ok.into_pyarray(py))?;
+    Ok(out)
 }
 
 fn base_of(py: Python<'_>, base: &PyReadonlyArray1<'_, f64>) -> PyResult<Vec<f64>> {
@@ -76,8 +104,8 @@ fn axes_of<'a>(slots: &[usize], values: &'a [PyReadonlyArray1<'_, f64>]) -> PyRe
         .collect()
 }
 
-/// Points `start..start+count` of the cartesian grid (last axis fastest):
-/// `(f_hz, sigma, converged)`, point-major, 6 modes per point.
+/// Points `start..start+count` of the cartesian grid (last axis fastest), as the columns
+/// of [`interruptible`].
 #[pyfunction(name = "sweep_grid")]
 pub fn sweep_grid_py<'py>(
     py: Python<'py>,
@@ -86,11 +114,12 @@ pub fn sweep_grid_py<'py>(
     values: Vec<PyReadonlyArray1<'py, f64>>,
     start: u64,
     count: u64,
-) -> PyResult<Out<'py>> {
+    long: bool,
+) -> PyResult<Bound<'py, PyDict>> {
     let base = base_of(py, &base)?;
     let axes = axes_of(&slots, &values)?;
     let grid = Grid::new(&base, axes).map_err(|e| to_pyerr(py, e))?;
-    interruptible(py, &grid, start, count)
+    interruptible(py, &grid, start, count, long)
 }
 
 /// Points `start..start+count` of equal-length columns.
@@ -102,11 +131,12 @@ pub fn evaluate_points_py<'py>(
     values: Vec<PyReadonlyArray1<'py, f64>>,
     start: u64,
     count: u64,
-) -> PyResult<Out<'py>> {
+    long: bool,
+) -> PyResult<Bound<'py, PyDict>> {
     let base = base_of(py, &base)?;
     let cols = axes_of(&slots, &values)?;
     let src = Scattered::new(&base, cols).map_err(|e| to_pyerr(py, e))?;
-    interruptible(py, &src, start, count)
+    interruptible(py, &src, start, count, long)
 }
 
 /// Threads in rayon's global pool (`RAYON_NUM_THREADS`, else the core count).

@@ -1,0 +1,112 @@
+"""``eekrs reproduce`` and the CLI: files written, figures real, claims regression-tested."""
+
+from __future__ import annotations
+
+import csv
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import polars as pl
+import pytest
+from PIL import Image
+
+import eekrs
+from eekrs.reproduce import FIGURES, claims, default_cushion
+
+# Each claim's computed number, as regression values with tolerances (docs/calibration.md).
+EXPECTED = {
+    "mu_crit_G": (0.33006, 2e-4),
+    "mu_crit_V": (0.44991, 2e-4),
+    "kf_crit": (35.31e6, 0.05e6),
+    "f_c": (449.53, 0.05),
+    "onset_G": (26.81e6, 0.02e6),
+}
+
+
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("rep")
+    proc = subprocess.run(
+        [sys.executable, "-m", "eekrs.cli", "reproduce", "--out", str(out), "--quick"],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    return out, proc
+
+
+def _is_real_image(path: Path) -> None:
+    with Image.open(path) as im:
+        assert im.width >= 400 and im.height >= 300
+        a = np.asarray(im.convert("L"), dtype=float)
+    assert a.std() > 10, f"{path.name} looks blank"
+    # a plot has many distinct grey levels, a blank or single-colour image few
+    assert np.unique(a.astype(np.uint8)).size > 50
+
+
+def test_files_written(quick_run):
+    out, proc = quick_run
+    for name in FIGURES:
+        _is_real_image(out / name)
+        df = pl.read_parquet(out / name.replace(".png", ".parquet"))
+        assert df.height > 0
+    with open(out / "claims.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [r["claim"] for r in rows] == [f"C{i}" for i in range(1, 10)]
+    assert set(rows[0]) == {"claim", "statement", "eekrs_value", "holds"}
+    assert all(r["holds"] in ("true", "false") for r in rows)
+    assert (out / "claims.md").read_text().count("| C") == 9
+    assert "claims hold" in proc.stdout
+    assert not list(out.glob(".*.tmp"))
+
+
+def test_rerun_overwrites_cleanly(quick_run):
+    out, _ = quick_run
+    before = sorted(p.name for p in out.iterdir())
+    proc = subprocess.run(
+        [sys.executable, "-m", "eekrs.cli", "reproduce", "--out", str(out), "--quick",
+         "--no-progress"],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert sorted(p.name for p in out.iterdir()) == before
+
+
+def test_claim_numbers_regression():
+    g, v = eekrs.plate_g(), eekrs.plate_v()
+    got = {
+        "mu_crit_G": eekrs.critical(g, "mu", (0, 1)),
+        "mu_crit_V": eekrs.critical(v, "mu", (0, 1)),
+        "kf_crit": eekrs.critical(g, "k_f", (1e9, 1e6), log=True, n_scan=200),
+    }
+    from eekrs.reproduce import engagement_onset
+
+    got["onset_G"] = engagement_onset(g, default_cushion(g))
+    got["f_c"] = float(eekrs.eigen(g.replace(mu=got["mu_crit_G"] * (1 + 1e-6)))["f_hz"][0])
+    for k, (want, tol) in EXPECTED.items():
+        assert abs(got[k] - want) <= tol, (k, got[k], want)
+
+
+def test_claims_c1_to_c8_verdicts():
+    g, v = eekrs.plate_g(), eekrs.plate_v()
+    rows = claims(g, v, default_cushion(g), {})
+    verdict = {r.claim: r.holds for r in rows}
+    # C1 fails in this model (bending mode at 2.15 kHz, not 900 Hz: docs/calibration.md)
+    assert verdict == {
+        "C1": False, "C2": True, "C3": True, "C4": True, "C5": True, "C6": True,
+        "C7": True, "C8": True,
+    }
+
+
+def test_cli_help_and_errors():
+    h = subprocess.run([sys.executable, "-m", "eekrs.cli", "--help"], capture_output=True,
+                       text=True)
+    assert h.returncode == 0 and "reproduce" in h.stdout
+    bad = subprocess.run(
+        [sys.executable, "-m", "eekrs.cli", "reproduce", "--out", "/proc/forbidden/x"],
+        capture_output=True, text=True,
+    )
+    assert bad.returncode != 0
+    assert "Traceback" not in bad.stderr
+    assert bad.stderr.strip().count("\n") == 0 and bad.stderr.startswith("eekrs: error:")
