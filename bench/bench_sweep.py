@@ -95,7 +95,9 @@ def peak_rss_of_sweep(n: int) -> None:
     )
     base = subprocess.run(
         [sys.executable, "-c", HWM + "import numpy, eekrs, polars\nprint(hwm())"],
-        capture_output=True, text=True, check=True,
+        capture_output=True,
+        text=True,
+        check=True,
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     frame, peak = (int(x) for x in out.stdout.split())
@@ -116,8 +118,10 @@ def main() -> None:
     g = eekrs.plate_g()
     mu, k_f = np.linspace(0.0, 0.6, a.n), np.geomspace(1e7, 1e8, a.n)
     npts = a.n * a.n
-    print(f"grid {a.n} x {a.n} = {npts:,} points, threads = {eekrs._eekrs.num_threads()}, "
-          f"RAYON_NUM_THREADS={os.environ.get('RAYON_NUM_THREADS', 'unset')}")
+    print(
+        f"grid {a.n} x {a.n} = {npts:,} points, threads = {eekrs._eekrs.num_threads()}, "
+        f"RAYON_NUM_THREADS={os.environ.get('RAYON_NUM_THREADS', 'unset')}"
+    )
     t_e, df_e = timed(lambda: eekrs.sweep(g, mu=mu, k_f=k_f), a.repeat)
     t_n, df_n = timed(lambda: numpy_peer(g, mu, k_f), max(1, a.repeat - 1))
     ff = df_e["f_hz"].to_numpy()

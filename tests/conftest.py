@@ -6,10 +6,11 @@ import os
 import sys
 from typing import Any
 
-import eekrs
 import numpy as np
 import pytest
 from scipy.optimize import linear_sum_assignment
+
+import eekrs
 
 sys.path.insert(0, os.path.dirname(__file__))
 

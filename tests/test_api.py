@@ -5,12 +5,13 @@ from __future__ import annotations
 import dataclasses
 import math
 
-import eekrs
 import numpy as np
 import numpy_model as nm
 import polars as pl
 import pytest
 from conftest import random_points
+
+import eekrs
 
 
 def test_clutch_is_frozen(plate_g: eekrs.Clutch) -> None:

@@ -5,9 +5,10 @@ from __future__ import annotations
 import time
 from typing import Any
 
-import eekrs
 import numpy as np
 import pytest
+
+import eekrs
 
 NAN, INF = float("nan"), float("inf")
 

@@ -4,12 +4,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import eekrs
 import numpy as np
 import polars as pl
 import pyarrow.parquet as pq
 import pytest
 from polars.testing import assert_frame_equal
+
+import eekrs
 
 AXES = {"mu": np.linspace(0.0, 0.6, 11), "k_f": [2e7, 3.31e7, 4.8e7]}
 

@@ -5,13 +5,14 @@ from __future__ import annotations
 import math
 from typing import Any
 
-import eekrs
 import numpy as np
 import numpy_model as nm
 import pytest
 from conftest import matched_errors
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+
+import eekrs
 
 SETTINGS = settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 

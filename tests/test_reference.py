@@ -7,12 +7,13 @@ from __future__ import annotations
 
 from typing import Any
 
-import eekrs
 import numpy as np
 import numpy_model as nm
 import pytest
 from conftest import matched_errors as _matched_errors
 from conftest import random_points
+
+import eekrs
 
 N_POINTS = 200
 EPS = np.finfo(np.float64).eps

@@ -30,7 +30,9 @@ def quick_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("rep")
     proc = subprocess.run(
         [sys.executable, "-m", "eekrs.cli", "reproduce", "--out", str(out), "--quick"],
-        capture_output=True, text=True, timeout=300,
+        capture_output=True,
+        text=True,
+        timeout=300,
     )
     assert proc.returncode == 0, proc.stderr
     return out, proc
@@ -65,9 +67,19 @@ def test_rerun_overwrites_cleanly(quick_run):
     out, _ = quick_run
     before = sorted(p.name for p in out.iterdir())
     proc = subprocess.run(
-        [sys.executable, "-m", "eekrs.cli", "reproduce", "--out", str(out), "--quick",
-         "--no-progress"],
-        capture_output=True, text=True, timeout=300,
+        [
+            sys.executable,
+            "-m",
+            "eekrs.cli",
+            "reproduce",
+            "--out",
+            str(out),
+            "--quick",
+            "--no-progress",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
     )
     assert proc.returncode == 0, proc.stderr
     assert sorted(p.name for p in out.iterdir()) == before
@@ -94,18 +106,26 @@ def test_claims_c1_to_c8_verdicts():
     verdict = {r.claim: r.holds for r in rows}
     # C1 fails in this model (bending mode at 2.15 kHz, not 900 Hz: docs/calibration.md)
     assert verdict == {
-        "C1": False, "C2": True, "C3": True, "C4": True, "C5": True, "C6": True,
-        "C7": True, "C8": True,
+        "C1": False,
+        "C2": True,
+        "C3": True,
+        "C4": True,
+        "C5": True,
+        "C6": True,
+        "C7": True,
+        "C8": True,
     }
 
 
 def test_cli_help_and_errors():
-    h = subprocess.run([sys.executable, "-m", "eekrs.cli", "--help"], capture_output=True,
-                       text=True)
+    h = subprocess.run(
+        [sys.executable, "-m", "eekrs.cli", "--help"], capture_output=True, text=True
+    )
     assert h.returncode == 0 and "reproduce" in h.stdout
     bad = subprocess.run(
         [sys.executable, "-m", "eekrs.cli", "reproduce", "--out", "/proc/forbidden/x"],
-        capture_output=True, text=True,
+        capture_output=True,
+        text=True,
     )
     assert bad.returncode != 0
     assert "Traceback" not in bad.stderr

@@ -9,12 +9,13 @@ import textwrap
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-import eekrs
 import numpy as np
 import numpy_model as nm
 import polars as pl
 import pytest
 from polars.testing import assert_frame_equal
+
+import eekrs
 
 TAIL = {"point": pl.Int64, "mode": pl.Int8, "f_hz": pl.Float64, "sigma": pl.Float64}
 

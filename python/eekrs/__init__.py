@@ -11,9 +11,9 @@ from . import errors, identify, plot
 from ._eekrs import __version__
 from ._parquet import read_metadata
 from .clutch import YOUNG_RATIO_V_G, Clutch, plate_g, plate_v
+from .core import DOF_NAMES, STABILITY_RTOL, eigen, matrices, modes
 from .critical import critical
 from .cushion import Cushion
-from .core import DOF_NAMES, STABILITY_RTOL, eigen, matrices, modes
 from .errors import (
     ConvergenceError,
     EekrsError,
@@ -36,8 +36,8 @@ __all__ = [
     "NoCrossingError",
     "__version__",
     "critical",
-    "errors",
     "eigen",
+    "errors",
     "evaluate",
     "identify",
     "matrices",

@@ -58,13 +58,13 @@ def _is_number(value: Any) -> bool:
 def check_scalar(name: str, value: Any) -> float:
     """Return ``value`` as float after checking it against ``name``'s range."""
     if not _is_number(value):
-        raise InvalidParameterError(
-            f"{name} = {value!r} is not a number; allowed: {allowed(name)}"
-        )
+        raise InvalidParameterError(f"{name} = {value!r} is not a number; allowed: {allowed(name)}")
     v = float(value)
     lo, inclusive, _, meaning = RANGES[name]
     if not np.isfinite(v) or v < lo or (v == lo and not inclusive):
-        raise InvalidParameterError(f"{name} = {v!r} ({meaning}) is invalid; allowed: {allowed(name)}")
+        raise InvalidParameterError(
+            f"{name} = {v!r} ({meaning}) is invalid; allowed: {allowed(name)}"
+        )
     return v
 
 

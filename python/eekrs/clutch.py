@@ -67,8 +67,8 @@ class Clutch:
     r_o: float
     l: float  # noqa: E741 - the paper's symbol
     rho: float
-    I_x: float | None = None  # noqa: N815
-    I_y: float | None = None  # noqa: N815
+    I_x: float | None = None
+    I_y: float | None = None
     m_f: float | None = None
     r: float | None = None
     alpha: float = 0.0

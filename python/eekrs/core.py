@@ -14,7 +14,7 @@ from . import _eekrs
 from .clutch import Clutch
 from .errors import InvalidParameterError
 
-__all__ = ["DOF_NAMES", "STABILITY_RTOL", "eigen", "matrices", "modes"]
+__all__ = ["DOF_NAMES", "STABILITY_RTOL", "eigen", "matrices", "modes", "sigma_max"]
 
 DOF_NAMES: tuple[str, ...] = ("theta_x", "theta_y", "z_xf", "z_xr", "z_yf", "z_yr")
 STABILITY_RTOL: float = _eekrs.STABILITY_RTOL
@@ -57,6 +57,19 @@ def eigen(clutch: Clutch) -> pl.DataFrame:
     return pl.DataFrame(
         {"mode": np.arange(6, dtype=np.int64), "f_hz": f, "sigma": s},
     )
+
+
+def sigma_max(clutch: Clutch) -> float:
+    """The largest real part over the six roots [1/s] (> 0: unstable).
+
+    Examples
+    --------
+    >>> import eekrs
+    >>> eekrs.core.sigma_max(eekrs.plate_v()) <= 0
+    True
+    """
+    _, s = _eekrs.roots(_vector(clutch))
+    return float(np.max(s))
 
 
 def modes(clutch: Clutch) -> tuple[pl.DataFrame, npt.NDArray[np.complex128]]:

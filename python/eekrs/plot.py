@@ -43,9 +43,7 @@ LABELS: dict[str, str] = {
 def _need(df: pl.DataFrame, cols: Sequence[str]) -> None:
     missing = [c for c in cols if c not in df.columns]
     if missing:
-        raise InvalidParameterError(
-            f"frame lacks column(s) {missing}; it has {df.columns}"
-        )
+        raise InvalidParameterError(f"frame lacks column(s) {missing}; it has {df.columns}")
 
 
 def locus(
@@ -86,8 +84,14 @@ def locus(
         for ax in (af, asg):
             ax.axvline(v, color="0.3", ls="--", lw=1)
         af.annotate(
-            lab, (v, 1.0), xycoords=("data", "axes fraction"), rotation=90, va="top",
-            ha="right", fontsize=8, color="0.2",
+            lab,
+            (v, 1.0),
+            xycoords=("data", "axes fraction"),
+            rotation=90,
+            va="top",
+            ha="right",
+            fontsize=8,
+            color="0.2",
         )
     if fmax is not None:
         af.set_ylim(top=fmax)

@@ -19,18 +19,18 @@ from typing import Any
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import polars as pl  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+import polars as pl
 
-from . import plot  # noqa: E402
-from ._progress import Progress  # noqa: E402
-from .clutch import Clutch, plate_g, plate_v  # noqa: E402
-from .core import eigen  # noqa: E402
-from .critical import critical  # noqa: E402
-from .cushion import Cushion  # noqa: E402
-from .identify import label_modes, wobbling_frequencies  # noqa: E402
-from .sweep import evaluate, sweep  # noqa: E402
+from . import plot
+from ._progress import Progress
+from .clutch import Clutch, plate_g, plate_v
+from .core import eigen, sigma_max
+from .critical import critical
+from .cushion import Cushion
+from .identify import label_modes, wobbling_frequencies
+from .sweep import evaluate, sweep
 
 __all__ = ["FIGURES", "Claim", "claims", "reproduce"]
 
@@ -83,13 +83,20 @@ def fig06(out: Path, g: Clutch, n: int) -> dict[str, float]:
     _write(df, out, "fig06_mu.parquet")
     f_c = float(eigen(g.replace(mu=mu_c * (1 + 1e-6)))["f_hz"][0])
     fig = plot.locus(
-        df, x="mu", marks={f"coalescence mu = {mu_c:.4f}, f_c = {f_c:.1f} Hz": mu_c},
+        df,
+        x="mu",
+        marks={f"coalescence mu = {mu_c:.4f}, f_c = {f_c:.1f} Hz": mu_c},
         title="Fig. 6: plate G, eigenvalues against friction (tracked branches)",
     )
     top = fig.axes[0]
     top.set_ylim(430, 500)
-    top.text(0.02, 0.05, "zoom on the wobbling pair W and heave H; E and B modes at "
-             "1.56 and 2.15 kHz lie above", transform=top.transAxes, fontsize=8)
+    top.text(
+        0.02,
+        0.05,
+        "zoom on the wobbling pair W and heave H; E and B modes at 1.56 and 2.15 kHz lie above",
+        transform=top.transAxes,
+        fontsize=8,
+    )
     top.plot([mu_c], [f_c], "ko", ms=6)
     _save(fig, out, "fig06_mu.png")
     return {"mu_c": mu_c, "f_c": f_c}
@@ -100,7 +107,9 @@ def fig07(out: Path, g: Clutch, v: Clutch, n: int) -> dict[str, float]:
     _write(df, out, "fig07_kf.parquet")
     kf_c = critical(g, "k_f", (1e9, 1e6), log=True, n_scan=200)
     fig = plot.locus(
-        df, x="k_f", logx=True,
+        df,
+        x="k_f",
+        logx=True,
         marks={"plate G": g.k_f, "plate V": v.k_f, f"k_f,crit = {kf_c / 1e6:.1f} MN/m": kf_c},
         title=r"Fig. 7: eigenvalues against plate stiffness $k_f$ at $\mu$ = 0.35",
     )
@@ -110,10 +119,9 @@ def fig07(out: Path, g: Clutch, v: Clutch, n: int) -> dict[str, float]:
 
 
 def _map(
-    out: Path, stem: str, g: Clutch, axes: dict[str, np.ndarray], x: str, y: str, **kw: Any
+    out: Path, stem: str, g: Clutch, axes: dict[str, Any], x: str, y: str, **kw: Any
 ) -> pl.DataFrame:
     df = sweep(g, summary=True, **axes)
-    assert isinstance(df, pl.DataFrame)
     _write(df, out, f"{stem}.parquet")
     _save(plot.stability_map(df, x=x, y=y, **kw), out, f"{stem}.png")
     return df
@@ -124,9 +132,16 @@ def fig09(out: Path, g: Clutch, n: int) -> None:
     # +/- delta would make r_i = r_o at one corner (a plate of zero area): stop just short
     dd = 0.98 * d
     _map(
-        out, "fig09_ri_ro", g,
-        {"r_i": np.linspace(g.r_i - dd, g.r_i + dd, n), "r_o": np.linspace(g.r_o - dd, g.r_o + dd, n)},
-        x="r_i", y="r_o", baseline={"r_i": g.r_i, "r_o": g.r_o},
+        out,
+        "fig09_ri_ro",
+        g,
+        {
+            "r_i": np.linspace(g.r_i - dd, g.r_i + dd, n),
+            "r_o": np.linspace(g.r_o - dd, g.r_o + dd, n),
+        },
+        x="r_i",
+        y="r_o",
+        baseline={"r_i": g.r_i, "r_o": g.r_o},
         points={"plate G": (g.r_i, g.r_o), "r_o + 15 %": (g.r_i, 1.15 * g.r_o)},
         title=r"Fig. 9: plate G, $\mu$ = 0.35, radii varied by $\pm\delta$",
     )
@@ -134,19 +149,32 @@ def fig09(out: Path, g: Clutch, n: int) -> None:
 
 def fig10(out: Path, g: Clutch, v: Clutch, n: int) -> None:
     _map(
-        out, "fig10_l_kf", g,
+        out,
+        "fig10_l_kf",
+        g,
         {"l": np.linspace(0.7 * g.l, 1.3 * g.l, n), "k_f": np.geomspace(g.k_f / 3, g.k_f * 3, n)},
-        x="k_f", y="l", logx=True, baseline={"l": g.l, "k_f": g.k_f},
-        points={"plate G": (g.k_f, g.l), "plate V": (v.k_f, v.l), "G, l - 10 %": (g.k_f, 0.9 * g.l)},
+        x="k_f",
+        y="l",
+        logx=True,
+        baseline={"l": g.l, "k_f": g.k_f},
+        points={
+            "plate G": (g.k_f, g.l),
+            "plate V": (v.k_f, v.l),
+            "G, l - 10 %": (g.k_f, 0.9 * g.l),
+        },
         title=r"Fig. 10: half thickness $\ell$ and plate stiffness $k_f$, $\mu$ = 0.35",
     )
 
 
 def fig11(out: Path, g: Clutch, v: Clutch, n: int) -> None:
     _map(
-        out, "fig11_mu_kf", g,
+        out,
+        "fig11_mu_kf",
+        g,
         {"mu": np.linspace(0.1, 0.7, n), "k_f": np.geomspace(1e7, 1.5e8, n)},
-        x="k_f", y="mu", logx=True,
+        x="k_f",
+        y="mu",
+        logx=True,
         points={"plate G": (g.k_f, g.mu), "plate V": (v.k_f, v.mu)},
         title=r"Fig. 11: friction $\mu$ and plate stiffness $k_f$ (G and V at $\mu$ = 0.35)",
     )
@@ -159,9 +187,7 @@ def engagement_frame(g: Clutch, k_c: np.ndarray, k_f: np.ndarray, cushion: Cushi
     gam = np.array([cushion.engagement(float(k), r=r, theta_x0=theta)[1] for k in k_c])
     kc2, kf2 = np.meshgrid(k_c, k_f, indexing="ij")
     g2 = np.broadcast_to(gam[:, None], kc2.shape)
-    df = evaluate(g, summary=True, k_c=kc2.ravel(), k_f=kf2.ravel(), gamma=g2.ravel())
-    assert isinstance(df, pl.DataFrame)
-    return df
+    return evaluate(g, summary=True, k_c=kc2.ravel(), k_f=kf2.ravel(), gamma=g2.ravel())
 
 
 def engagement_onset(g: Clutch, cushion: Cushion) -> float:
@@ -171,7 +197,7 @@ def engagement_onset(g: Clutch, cushion: Cushion) -> float:
 
     def sig(k: float) -> float:
         _, gamma = cushion.engagement(k, r=r, theta_x0=theta)
-        return float(eigen(g.replace(k_c=k, gamma=gamma))["sigma"].max())
+        return sigma_max(g.replace(k_c=k, gamma=gamma))
 
     ks = np.linspace(0.1 * g.k_c, g.k_c, 400)
     # gamma varies with k_c here, so the onset is found by bisection on the stability flag
@@ -194,7 +220,10 @@ def fig12(out: Path, g: Clutch, v: Clutch, n: int, cushion: Cushion) -> dict[str
     onset_g = engagement_onset(g, cushion)
     onset_v = engagement_onset(v, cushion)
     fig = plot.stability_map(
-        df.drop("gamma"), x="k_c", y="k_f", logy=True,
+        df.drop("gamma"),
+        x="k_c",
+        y="k_f",
+        logy=True,
         points={
             f"plate G: unstable from k_c = {onset_g / 1e6:.2f} MN/m": (onset_g, g.k_f),
             "plate V at the same k_c": (onset_g, v.k_f),
@@ -223,72 +252,103 @@ def claims(g: Clutch, v: Clutch, cushion: Cushion, extra: dict[str, Any]) -> lis
     f_b = float(f0[labels.index("B")])
     fw = wobbling_frequencies(g)
     c1 = abs(f_c - 450) / 450 < 0.05 and abs(f_b - 900) / 900 < 0.10
-    out.append(Claim(
-        "C1", "wobbling pair near 450 Hz (f_w), first bending mode near 900 Hz (f_b)",
-        f"f_w = {fw[0]:.1f}/{fw[1]:.1f} Hz at mu=0, f_c = {f_c:.1f} Hz; "
-        f"f_b (2-nodal-diameter) = {f_b:.0f} Hz", c1,
-    ))
-    e35 = eigen(g)
-    s35 = float(e35["sigma"].max())
-    s31 = float(eigen(g.replace(mu=0.31))["sigma"].max())
-    out.append(Claim(
-        "C2", "plate G unstable at mu = 0.35 (coalescence at f_c) and stable at mu = 0.31",
-        f"mu_crit,G = {mu_g:.4f}; sigma_max = {s35:+.3f} 1/s at mu=0.35, {s31:+.2g} 1/s at 0.31",
-        0.31 < mu_g < 0.35,
-    ))
+    out.append(
+        Claim(
+            "C1",
+            "wobbling pair near 450 Hz (f_w), first bending mode near 900 Hz (f_b)",
+            f"f_w = {fw[0]:.1f}/{fw[1]:.1f} Hz at mu=0, f_c = {f_c:.1f} Hz; "
+            f"f_b (2-nodal-diameter) = {f_b:.0f} Hz",
+            c1,
+        )
+    )
+    s35 = sigma_max(g)
+    s31 = sigma_max(g.replace(mu=0.31))
+    out.append(
+        Claim(
+            "C2",
+            "plate G unstable at mu = 0.35 (coalescence at f_c) and stable at mu = 0.31",
+            f"mu_crit,G = {mu_g:.4f}; sigma_max = {s35:+.3f} 1/s at mu=0.35, "
+            f"{s31:+.2g} 1/s at 0.31",
+            0.31 < mu_g < 0.35,
+        )
+    )
     gaps = {}
     for gam in (0.8, 0.9, 0.95, 0.99, 1.0):
         a, b = wobbling_frequencies(g.replace(gamma=gam))
         gaps[gam] = b - a
     mono = all(gaps[a] > gaps[b] for a, b in zip(list(gaps)[:-1], list(gaps)[1:], strict=True))
-    out.append(Claim(
-        "C3", "at low mu the wobbling-pair frequency gap comes from gamma (gamma -> 1 closes it)",
-        "gap at mu=0: " + ", ".join(f"{gaps[k]:.3g} Hz (gamma {k:g})" for k in gaps),
-        mono and gaps[1.0] < 1e-6,
-    ))
+    out.append(
+        Claim(
+            "C3",
+            "at low mu the wobbling-pair frequency gap comes from gamma (gamma -> 1 closes it)",
+            "gap at mu=0: " + ", ".join(f"{gaps[k]:.3g} Hz (gamma {k:g})" for k in gaps),
+            mono and gaps[1.0] < 1e-6,
+        )
+    )
     kf_c = extra.get("kf_c") or critical(g, "k_f", (1e9, 1e6), log=True, n_scan=200)
-    out.append(Claim(
-        "C4", "raising k_f from plate G to plate V takes mu = 0.35 from unstable to stable",
-        f"k_f,crit at mu=0.35 = {kf_c / 1e6:.2f} MN/m (G: {g.k_f / 1e6:.1f}, V: {v.k_f / 1e6:.1f} MN/m)",
-        g.k_f < kf_c < v.k_f,
-    ))
+    out.append(
+        Claim(
+            "C4",
+            "raising k_f from plate G to plate V takes mu = 0.35 from unstable to stable",
+            f"k_f,crit at mu=0.35 = {kf_c / 1e6:.2f} MN/m "
+            f"(G: {g.k_f / 1e6:.1f}, V: {v.k_f / 1e6:.1f} MN/m)",
+            g.k_f < kf_c < v.k_f,
+        )
+    )
     mu_v = critical(v, "mu", (0.0, 1.0))
-    out.append(Claim(
-        "C5", "plate V stable for mu < 0.45",
-        f"mu_crit,V = {mu_v:.4f} (holds if within 0.01 of 0.45 or above)",
-        mu_v > 0.44,
-    ))
+    out.append(
+        Claim(
+            "C5",
+            "plate V stable for mu < 0.45",
+            f"mu_crit,V = {mu_v:.4f} (holds if within 0.01 of 0.45 or above)",
+            mu_v > 0.44,
+        )
+    )
     d = 0.5 * (g.r_o - g.r_i)
     mu_ro = critical(g, "mu", (0.0, 1.0), r_o=g.r_o + d)
     mu_ri = critical(g, "mu", (0.0, 1.0), r_i=g.r_i + d)
     mu_ro15 = critical(g, "mu", (0.0, 1.0), r_o=1.15 * g.r_o)
     ro_c = critical(g, "r_o", (1.3 * g.r_o, g.r_o))
-    out.append(Claim(
-        "C6", "larger radii are more stable, r_o more than r_i, and r_o + 15 % makes plate G stable",
-        f"mu_crit: baseline {mu_g:.4f}, r_o+delta {mu_ro:.4f}, r_i+delta {mu_ri:.4f}, "
-        f"r_o+15 % {mu_ro15:.4f}; stable above r_o = {ro_c:.5f} m (+{(ro_c / g.r_o - 1) * 100:.1f} %)",
-        mu_ro > mu_ri > mu_g and mu_ro15 > 0.35,
-    ))
+    out.append(
+        Claim(
+            "C6",
+            "larger radii are more stable, r_o more than r_i, and r_o + 15 % makes plate G stable",
+            f"mu_crit: baseline {mu_g:.4f}, r_o+delta {mu_ro:.4f}, r_i+delta {mu_ri:.4f}, "
+            f"r_o+15 % {mu_ro15:.4f}; stable above r_o = {ro_c:.5f} m "
+            f"(+{(ro_c / g.r_o - 1) * 100:.1f} %)",
+            mu_ro > mu_ri > mu_g and mu_ro15 > 0.35,
+        )
+    )
     mu_l = critical(g, "mu", (0.0, 1.0), l=0.9 * g.l)
     l_c = critical(g, "l", (0.5 * g.l, g.l))
-    out.append(Claim(
-        "C7", "a 10 % thinner plate (l) makes plate G stable",
-        f"mu_crit at 0.9 l = {mu_l:.4f}; stable below l = {l_c * 1e3:.4f} mm "
-        f"({(l_c / g.l - 1) * 100:+.1f} %)",
-        mu_l > 0.35,
-    ))
+    out.append(
+        Claim(
+            "C7",
+            "a 10 % thinner plate (l) makes plate G stable",
+            f"mu_crit at 0.9 l = {mu_l:.4f}; stable below l = {l_c * 1e3:.4f} mm "
+            f"({(l_c / g.l - 1) * 100:+.1f} %)",
+            mu_l > 0.35,
+        )
+    )
     onset_g = extra.get("onset_g") or engagement_onset(g, cushion)
     onset_v = extra.get("onset_v") or engagement_onset(v, cushion)
     kc_fixed = critical(g, "k_c", (0.1 * g.k_c, g.k_c))
-    v_at = float(eigen(v.replace(k_c=onset_g))["sigma"].max())
-    out.append(Claim(
-        "C8", "during engagement plate G goes unstable near k_c = 26 MN/m, plate V stays stable",
-        f"G onset k_c = {onset_g / 1e6:.3f} MN/m (gamma from cushion; fixed gamma 0.9: "
-        f"{kc_fixed / 1e6:.3f} MN/m); V onset: "
-        + ("none up to full engagement" if not np.isfinite(onset_v) else f"{onset_v / 1e6:.3f} MN/m")
-        + f"; V sigma_max at G's onset = {v_at:.2g} 1/s",
-        abs(onset_g / 26e6 - 1) < 0.05 and v_at <= 0,
-    ))
+    v_at = sigma_max(v.replace(k_c=onset_g))
+    out.append(
+        Claim(
+            "C8",
+            "during engagement plate G goes unstable near k_c = 26 MN/m, plate V stays stable",
+            f"G onset k_c = {onset_g / 1e6:.3f} MN/m (gamma from cushion; fixed gamma 0.9: "
+            f"{kc_fixed / 1e6:.3f} MN/m); V onset: "
+            + (
+                "none up to full engagement"
+                if not np.isfinite(onset_v)
+                else f"{onset_v / 1e6:.3f} MN/m"
+            )
+            + f"; V sigma_max at G's onset = {v_at:.2g} 1/s",
+            abs(onset_g / 26e6 - 1) < 0.05 and v_at <= 0,
+        )
+    )
     return out
 
 
@@ -297,7 +357,7 @@ def _c9_row(out: Path, g: Clutch, v: Clutch) -> tuple[Claim, dict[str, Any]]:
         from . import figures_dynamics
     except ImportError:
         return Claim("C9", "travelling direction of the wobbling modes", "not computed", False), {}
-    res = figures_dynamics.make_all(out, g, v)
+    res = figures_dynamics.make_all(out)
     row = res["c9"]
     return Claim("C9", row["statement"], row["eekrs_value"], bool(row["holds"])), res
 

@@ -20,7 +20,8 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Callable, Iterator, Mapping
-from typing import Any
+from pathlib import Path
+from typing import Any, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -182,14 +183,36 @@ def _run(
     with atomic_writer(out, meta) as write:
         for start, stop in _chunks(n, size):
             write(compute(start, stop))
-    return pl.scan_parquet(out)
+    return pl.scan_parquet(Path(out))
 
 
 def _meta(kind: str, base: Clutch, arrays: Arrays, summary: bool, with_values: bool) -> dict:
-    axes: dict[str, Any] = {
-        k: (v.tolist() if with_values else None) for k, v in arrays.items()
-    }
+    axes: dict[str, Any] = {k: (v.tolist() if with_values else None) for k, v in arrays.items()}
     return {"kind": kind, "base": base.to_dict(), "axes": axes, "summary": summary}
+
+
+@overload
+def sweep(
+    base: Clutch,
+    *,
+    out: None = None,
+    summary: bool = False,
+    track: bool = False,
+    chunk_points: int | None = None,
+    **axes: Any,
+) -> pl.DataFrame: ...
+
+
+@overload
+def sweep(
+    base: Clutch,
+    *,
+    out: str | os.PathLike[str],
+    summary: bool = False,
+    track: bool = False,
+    chunk_points: int | None = None,
+    **axes: Any,
+) -> pl.LazyFrame: ...
 
 
 def sweep(
@@ -261,6 +284,28 @@ def sweep(
         meta=_meta("sweep", base, arrays, summary, True),
         post=post,
     )
+
+
+@overload
+def evaluate(
+    base: Clutch,
+    *,
+    out: None = None,
+    summary: bool = False,
+    chunk_points: int | None = None,
+    **columns: Any,
+) -> pl.DataFrame: ...
+
+
+@overload
+def evaluate(
+    base: Clutch,
+    *,
+    out: str | os.PathLike[str],
+    summary: bool = False,
+    chunk_points: int | None = None,
+    **columns: Any,
+) -> pl.LazyFrame: ...
 
 
 def evaluate(

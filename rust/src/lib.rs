@@ -7,6 +7,9 @@
 //!
 //! Units are SI throughout. A mode is unstable when `Re(lambda) > 0`.
 
+// Matrix code indexes rows and columns by number on purpose: it mirrors the equations.
+#![allow(clippy::needless_range_loop)]
+
 pub mod kernel;
 
 #[cfg(feature = "python")]

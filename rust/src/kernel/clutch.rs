@@ -174,10 +174,16 @@ pub(crate) mod tests {
         let (m, k) = matrices(&p);
         for i in 0..6 {
             for j in 0..6 {
-                assert!((k[(i, j)] - e[(i, j)]).abs() <= 1e-12 * e.amax(), "K[{i},{j}]");
+                assert!(
+                    (k[(i, j)] - e[(i, j)]).abs() <= 1e-12 * e.amax(),
+                    "K[{i},{j}]"
+                );
             }
         }
-        assert_eq!(m, Mat6::from_diagonal(&[d.i_x, d.i_y, d.m_f, d.m_f, d.m_f, d.m_f].into()));
+        assert_eq!(
+            m,
+            Mat6::from_diagonal(&[d.i_x, d.i_y, d.m_f, d.m_f, d.m_f, d.m_f].into())
+        );
         assert!(k[(0, 1)] > 0.0 && k[(1, 0)] < 0.0);
     }
 
@@ -199,7 +205,11 @@ pub(crate) mod tests {
     /// exact eigenvector of K_s with eigenvalue 4 k_f + k_c/4 (MODEL.md).
     #[test]
     fn two_nodal_diameter_mode_closed_form() {
-        let p = ClutchParams { gamma: 1.0, mu: 0.0, ..sample() };
+        let p = ClutchParams {
+            gamma: 1.0,
+            mu: 0.0,
+            ..sample()
+        };
         let (m, k) = matrices(&p);
         let v = nalgebra::Vector6::new(0.0, 0.0, 1.0, 1.0, -1.0, -1.0);
         let kv = k * v;
@@ -216,10 +226,21 @@ pub(crate) mod tests {
         let d = p.derived();
         let [kxf, kxr, kyf, kyr] = cushion_split(p.k_c, p.gamma);
         let x = [1e-3, -2e-3, 3e-5, -1e-5, 2e-5, 4e-5];
-        let w = [x[2] - d.r * x[1], x[3] + d.r * x[1], x[4] + d.r * x[0], x[5] - d.r * x[0]];
+        let w = [
+            x[2] - d.r * x[1],
+            x[3] + d.r * x[1],
+            x[4] + d.r * x[0],
+            x[5] - d.r * x[0],
+        ];
         let ring = [(2, 4), (4, 3), (3, 5), (5, 2)];
-        let v = 0.5 * (kxf * w[0] * w[0] + kxr * w[1] * w[1] + kyf * w[2] * w[2] + kyr * w[3] * w[3])
-            + 0.5 * p.k_f * ring.iter().map(|&(i, j)| (x[i] - x[j]).powi(2)).sum::<f64>();
+        let v = 0.5
+            * (kxf * w[0] * w[0] + kxr * w[1] * w[1] + kyf * w[2] * w[2] + kyr * w[3] * w[3])
+            + 0.5
+                * p.k_f
+                * ring
+                    .iter()
+                    .map(|&(i, j)| (x[i] - x[j]).powi(2))
+                    .sum::<f64>();
         let mut q = 0.0;
         for i in 0..6 {
             for j in 0..6 {

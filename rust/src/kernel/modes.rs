@@ -56,7 +56,12 @@ pub fn clutch_modes(p: &ClutchParams) -> Result<Vec<Mode>, NoConvergence> {
                 shape[i] = e.vectors[k][i] * s[i];
             }
             normalise(&mut shape);
-            out.push(Mode { f_hz: omega / TWO_PI, sigma, lambda: c64::new(sigma, omega), shape });
+            out.push(Mode {
+                f_hz: omega / TWO_PI,
+                sigma,
+                lambda: c64::new(sigma, omega),
+                shape,
+            });
         }
     } else {
         let mut a = [[0.0; 12]; 12];
@@ -73,10 +78,19 @@ pub fn clutch_modes(p: &ClutchParams) -> Result<Vec<Mode>, NoConvergence> {
             .collect();
         // Complex roots with Im > 0 first, then the real ones with the largest real part.
         cand.retain(|(l, _)| l.im >= 0.0);
-        cand.sort_by(|a, b| (b.0.im > 0.0).cmp(&(a.0.im > 0.0)).then(b.0.re.total_cmp(&a.0.re)));
+        cand.sort_by(|a, b| {
+            (b.0.im > 0.0)
+                .cmp(&(a.0.im > 0.0))
+                .then(b.0.re.total_cmp(&a.0.re))
+        });
         for (l, mut shape) in cand.into_iter().take(6) {
             normalise(&mut shape);
-            out.push(Mode { f_hz: l.im.max(0.0) / TWO_PI, sigma: l.re, lambda: l, shape });
+            out.push(Mode {
+                f_hz: l.im.max(0.0) / TWO_PI,
+                sigma: l.re,
+                lambda: l,
+                shape,
+            });
         }
         if out.len() < 6 {
             return Err(NoConvergence);

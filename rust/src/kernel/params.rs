@@ -317,7 +317,8 @@ mod tests {
         let i = m * (0.11f64.powi(2) + 0.075f64.powi(2)) / 4.0 + m * 0.016f64.powi(2) / 12.0;
         assert!((d.i_x - i).abs() < 1e-12 * i && d.i_y == d.i_x);
         // The tilt stiffness of the four springs equals that of a uniform annular cushion.
-        let r2_uniform = (0.11f64.powi(4) - 0.075f64.powi(4)) / (2.0 * (0.11f64.powi(2) - 0.075f64.powi(2)));
+        let r2_uniform =
+            (0.11f64.powi(4) - 0.075f64.powi(4)) / (2.0 * (0.11f64.powi(2) - 0.075f64.powi(2)));
         assert!((d.r * d.r - r2_uniform).abs() < 1e-12);
     }
 
@@ -326,7 +327,10 @@ mod tests {
         let mut p = sample();
         p.r_i = 0.2;
         let e = p.validate().unwrap_err().to_string();
-        assert!(e.contains("r_i") && e.contains("0.2") && e.contains("r_o"), "{e}");
+        assert!(
+            e.contains("r_i") && e.contains("0.2") && e.contains("r_o"),
+            "{e}"
+        );
         let mut p = sample();
         p.k_c = f64::NAN;
         assert!(p.validate().unwrap_err().to_string().contains("k_c = NaN"));

@@ -51,9 +51,16 @@ mod tests {
     /// nu = (r^2 k_c/2 +/- i mu l r k_c/2) / I (issue 2, closed form).
     #[test]
     fn rigid_symmetric_plate_closed_form() {
-        let p = ClutchParams { gamma: 1.0, k_f: 1e13, ..sample() };
+        let p = ClutchParams {
+            gamma: 1.0,
+            k_f: 1e13,
+            ..sample()
+        };
         let d = p.derived();
-        let (a, b) = (d.r * d.r * p.k_c / 2.0 / d.i_x, p.mu * p.l * d.r * p.k_c / 2.0 / d.i_x);
+        let (a, b) = (
+            d.r * d.r * p.k_c / 2.0 / d.i_x,
+            p.mu * p.l * d.r * p.k_c / 2.0 / d.i_x,
+        );
         let (f, s) = roots(&p);
         for nu_im in [b, -b] {
             let (sig, om) = crate::kernel::roots::root_from_nu(a, nu_im);
@@ -71,16 +78,47 @@ mod tests {
         let base = sample().to_array();
         let mu: Vec<f64> = (0..61).map(|i| i as f64 * 0.01).collect();
         let kf: Vec<f64> = (0..17).map(|i| 1e6 * (1.0 + i as f64)).collect();
-        let grid = Grid::new(&base, vec![Axis { slot: 0, values: &mu }, Axis { slot: 1, values: &kf }]).unwrap();
+        let grid = Grid::new(
+            &base,
+            vec![
+                Axis {
+                    slot: 0,
+                    values: &mu,
+                },
+                Axis {
+                    slot: 1,
+                    values: &kf,
+                },
+            ],
+        )
+        .unwrap();
         let n = 61 * 17;
-        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-        let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let two = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
         let a = one.install(|| run_owned(&ClutchModel, &grid, 0, n).unwrap());
         let b = two.install(|| run_owned(&ClutchModel, &grid, 0, n).unwrap());
-        assert!(a.0.iter().zip(&b.0).all(|(x, y)| x.to_bits() == y.to_bits()));
-        assert!(a.1.iter().zip(&b.1).all(|(x, y)| x.to_bits() == y.to_bits()));
+        assert!(a
+            .0
+            .iter()
+            .zip(&b.0)
+            .all(|(x, y)| x.to_bits() == y.to_bits()));
+        assert!(a
+            .1
+            .iter()
+            .zip(&b.1)
+            .all(|(x, y)| x.to_bits() == y.to_bits()));
         // last axis fastest: point 17*3 + 5 is mu[3], k_f[5]
-        let p = ClutchParams { mu: mu[3], k_f: kf[5], ..sample() };
+        let p = ClutchParams {
+            mu: mu[3],
+            k_f: kf[5],
+            ..sample()
+        };
         let (f, s) = roots(&p);
         assert_eq!(&a.0[(17 * 3 + 5) * 6..(17 * 3 + 6) * 6], &f);
         assert_eq!(&a.1[(17 * 3 + 5) * 6..(17 * 3 + 6) * 6], &s);
@@ -93,7 +131,20 @@ mod tests {
         let (a, b, c) = ([1.0, 2.0, 3.0], [10.0, 20.0], [100.0, 200.0, 300.0, 400.0]);
         let grid = Grid::new(
             &base,
-            vec![Axis { slot: 0, values: &a }, Axis { slot: 1, values: &b }, Axis { slot: 2, values: &c }],
+            vec![
+                Axis {
+                    slot: 0,
+                    values: &a,
+                },
+                Axis {
+                    slot: 1,
+                    values: &b,
+                },
+                Axis {
+                    slot: 2,
+                    values: &c,
+                },
+            ],
         )
         .unwrap();
         assert_eq!(grid.len(), 24);
@@ -118,7 +169,14 @@ mod tests {
         use crate::kernel::sweep::{run_owned, Axis, ClutchModel, Scattered};
         let base = sample().to_array();
         let mu = [0.1, f64::NAN, 0.3];
-        let src = Scattered::new(&base, vec![Axis { slot: 0, values: &mu }]).unwrap();
+        let src = Scattered::new(
+            &base,
+            vec![Axis {
+                slot: 0,
+                values: &mu,
+            }],
+        )
+        .unwrap();
         let (f, _, ok) = run_owned(&ClutchModel, &src, 0, 3).unwrap();
         assert_eq!(ok, vec![true, false, true]);
         assert!(f[6..12].iter().all(|x| x.is_nan()) && f[..6].iter().all(|x| x.is_finite()));

@@ -67,11 +67,17 @@ pub struct Axis<'a> {
 fn check_slots(n_params: usize, axes: &[Axis<'_>]) -> Result<()> {
     for (k, a) in axes.iter().enumerate() {
         if a.slot >= n_params {
-            return Err(KernelError::Shape(format!("axis slot {} >= {n_params}", a.slot)));
+            return Err(KernelError::Shape(format!(
+                "axis slot {} >= {n_params}",
+                a.slot
+            )));
         }
         if axes[..k].iter().any(|b| b.slot == a.slot) {
             let name = PARAM_NAMES.get(a.slot).copied().unwrap_or("?");
-            return Err(KernelError::Shape(format!("parameter slot {} ({name}) given twice", a.slot)));
+            return Err(KernelError::Shape(format!(
+                "parameter slot {} ({name}) given twice",
+                a.slot
+            )));
         }
     }
     Ok(())
@@ -93,11 +99,16 @@ impl<'a> Grid<'a> {
         let mut strides = vec![1u64; axes.len()];
         for (k, a) in axes.iter().enumerate().rev() {
             strides[k] = len;
-            len = len
-                .checked_mul(a.values.len() as u64)
-                .ok_or_else(|| KernelError::TooLarge("number of grid points overflows u64".into()))?;
+            len = len.checked_mul(a.values.len() as u64).ok_or_else(|| {
+                KernelError::TooLarge("number of grid points overflows u64".into())
+            })?;
         }
-        Ok(Grid { base, axes, strides, len })
+        Ok(Grid {
+            base,
+            axes,
+            strides,
+            len,
+        })
     }
 }
 
@@ -144,7 +155,11 @@ impl<'a> Scattered<'a> {
                 c.values.len()
             )));
         }
-        Ok(Scattered { base, cols, len: len as u64 })
+        Ok(Scattered {
+            base,
+            cols,
+            len: len as u64,
+        })
     }
 }
 
@@ -179,7 +194,12 @@ pub struct Columns<'b> {
 }
 
 /// Evaluate points `start..start + out.converged.len()` of `src` into `out`, in parallel.
-pub fn run<M: Model, S: PointSource>(model: &M, src: &S, start: u64, out: Columns<'_>) -> Result<()> {
+pub fn run<M: Model, S: PointSource>(
+    model: &M,
+    src: &S,
+    start: u64,
+    out: Columns<'_>,
+) -> Result<()> {
     let m = model.n_modes();
     let n = out.converged.len();
     if src.base().len() != model.n_params() {
@@ -190,7 +210,9 @@ pub fn run<M: Model, S: PointSource>(model: &M, src: &S, start: u64, out: Column
         )));
     }
     if out.f_hz.len() != n * m || out.sigma.len() != n * m {
-        return Err(KernelError::Shape("output buffers do not match the point count".into()));
+        return Err(KernelError::Shape(
+            "output buffers do not match the point count".into(),
+        ));
     }
     if start.checked_add(n as u64).is_none_or(|e| e > src.len()) {
         return Err(KernelError::Shape(format!(
@@ -222,12 +244,14 @@ pub fn run<M: Model, S: PointSource>(model: &M, src: &S, start: u64, out: Column
 /// Fill `out` (length `n * rep`) with varying parameter `axis` of points `start..start+n`,
 /// each value repeated `rep` times (6 for long-format frames, 1 for one row per point).
 pub fn axis_column<S: PointSource>(src: &S, axis: usize, start: u64, rep: usize, out: &mut [f64]) {
-    out.par_chunks_mut(CHUNK * rep).enumerate().for_each(|(c, chunk)| {
-        let first = start + (c * CHUNK) as u64;
-        for (i, row) in chunk.chunks_mut(rep).enumerate() {
-            row.fill(src.axis_value(first + i as u64, axis));
-        }
-    });
+    out.par_chunks_mut(CHUNK * rep)
+        .enumerate()
+        .for_each(|(c, chunk)| {
+            let first = start + (c * CHUNK) as u64;
+            for (i, row) in chunk.chunks_mut(rep).enumerate() {
+                row.fill(src.axis_value(first + i as u64, axis));
+            }
+        });
 }
 
 /// Owned-output convenience for tests and single-shot callers.
@@ -243,7 +267,11 @@ pub fn run_owned<M: Model, S: PointSource>(
         model,
         src,
         start,
-        Columns { f_hz: &mut f, sigma: &mut s, converged: &mut ok },
+        Columns {
+            f_hz: &mut f,
+            sigma: &mut s,
+            converged: &mut ok,
+        },
     )?;
     Ok((f, s, ok))
 }

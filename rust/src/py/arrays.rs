@@ -13,7 +13,10 @@ use crate::kernel::KernelError;
 pub(super) fn params_from(py: Python<'_>, p: &PyReadonlyArray1<'_, f64>) -> PyResult<ClutchParams> {
     let v = p.as_slice()?;
     let arr: &[f64; NPARAM] = v.try_into().map_err(|_| {
-        to_pyerr(py, KernelError::Shape(format!("expected {NPARAM} parameters, got {}", v.len())))
+        to_pyerr(
+            py,
+            KernelError::Shape(format!("expected {NPARAM} parameters, got {}", v.len())),
+        )
     })?;
     ClutchParams::from_array(arr).map_err(|e| to_pyerr(py, e))
 }
@@ -22,16 +25,21 @@ fn no_convergence(py: Python<'_>) -> PyErr {
     to_pyerr(py, KernelError::NoConvergence { point: 0 })
 }
 
+type Pair2<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
+type Pair1<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
 /// `(M, K)` as 6x6 arrays.
 #[pyfunction(name = "matrices")]
 pub fn matrices_py<'py>(
     py: Python<'py>,
     params: PyReadonlyArray1<'py, f64>,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+) -> PyResult<Pair2<'py>> {
     let p = params_from(py, &params)?;
     let (m, k) = matrices(&p);
     let rows = |a: &crate::kernel::clutch::Mat6| -> Vec<Vec<f64>> {
-        (0..6).map(|i| (0..6).map(|j| a[(i, j)]).collect()).collect()
+        (0..6)
+            .map(|i| (0..6).map(|j| a[(i, j)]).collect())
+            .collect()
     };
     Ok((
         PyArray2::from_vec2(py, &rows(&m))?,
@@ -41,10 +49,7 @@ pub fn matrices_py<'py>(
 
 /// `(f_hz, sigma)` of one point, ascending `f_hz`.
 #[pyfunction(name = "roots")]
-pub fn roots_py<'py>(
-    py: Python<'py>,
-    params: PyReadonlyArray1<'py, f64>,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+pub fn roots_py<'py>(py: Python<'py>, params: PyReadonlyArray1<'py, f64>) -> PyResult<Pair1<'py>> {
     let p = params_from(py, &params)?;
     let (mut f, mut s) = (vec![0.0; 6], vec![0.0; 6]);
     clutch_roots(&p, &mut f, &mut s).map_err(|_| no_convergence(py))?;
@@ -60,13 +65,22 @@ type ModeArrays<'py> = (
 
 /// `(f_hz, sigma, shape_re, shape_im)`; `shape[k, i]` is DOF `i` of mode `k`.
 #[pyfunction(name = "modes")]
-pub fn modes_py<'py>(py: Python<'py>, params: PyReadonlyArray1<'py, f64>) -> PyResult<ModeArrays<'py>> {
+pub fn modes_py<'py>(
+    py: Python<'py>,
+    params: PyReadonlyArray1<'py, f64>,
+) -> PyResult<ModeArrays<'py>> {
     let p = params_from(py, &params)?;
     let modes = clutch_modes(&p).map_err(|_| no_convergence(py))?;
     let f: Vec<f64> = modes.iter().map(|m| m.f_hz).collect();
     let s: Vec<f64> = modes.iter().map(|m| m.sigma).collect();
-    let re: Vec<Vec<f64>> = modes.iter().map(|m| m.shape.iter().map(|c| c.re).collect()).collect();
-    let im: Vec<Vec<f64>> = modes.iter().map(|m| m.shape.iter().map(|c| c.im).collect()).collect();
+    let re: Vec<Vec<f64>> = modes
+        .iter()
+        .map(|m| m.shape.iter().map(|c| c.re).collect())
+        .collect();
+    let im: Vec<Vec<f64>> = modes
+        .iter()
+        .map(|m| m.shape.iter().map(|c| c.im).collect())
+        .collect();
     Ok((
         f.into_pyarray(py),
         s.into_pyarray(py),
@@ -77,7 +91,10 @@ pub fn modes_py<'py>(py: Python<'py>, params: PyReadonlyArray1<'py, f64>) -> PyR
 
 /// `(m, m_f, I_x, I_y, r)` of one point.
 #[pyfunction(name = "derived")]
-pub fn derived_py(py: Python<'_>, params: PyReadonlyArray1<'_, f64>) -> PyResult<(f64, f64, f64, f64, f64)> {
+pub fn derived_py(
+    py: Python<'_>,
+    params: PyReadonlyArray1<'_, f64>,
+) -> PyResult<(f64, f64, f64, f64, f64)> {
     let d = params_from(py, &params)?.derived();
     Ok((d.m, d.m_f, d.i_x, d.i_y, d.r))
 }

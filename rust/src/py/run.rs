@@ -20,7 +20,10 @@ pub const BATCH: usize = 1 << 15;
 fn alloc<T: Clone>(py: Python<'_>, n: usize, v: T) -> PyResult<Vec<T>> {
     let mut out = Vec::new();
     out.try_reserve_exact(n).map_err(|_| {
-        to_pyerr(py, KernelError::TooLarge(format!("cannot allocate {n} result values")))
+        to_pyerr(
+            py,
+            KernelError::TooLarge(format!("cannot allocate {n} result values")),
+        )
     })?;
     out.resize(n, v);
     Ok(out)
@@ -44,7 +47,10 @@ fn interruptible<'py, S: PointSource>(
     if start.checked_add(count).is_none_or(|e| e > src.len()) {
         return Err(to_pyerr(
             py,
-            KernelError::Shape(format!("points {start}..{start}+{count} outside 0..{}", src.len())),
+            KernelError::Shape(format!(
+                "points {start}..{start}+{count} outside 0..{}",
+                src.len()
+            )),
         ));
     }
     let mut f = alloc(py, n * m, 0.0f64)?;
@@ -59,7 +65,8 @@ fn interruptible<'py, S: PointSource>(
             converged: &mut ok[done..done + b],
         };
         let first = start + done as u64;
-        py.detach(|| run(&ClutchModel, src, first, cols)).map_err(|e| to_pyerr(py, e))?;
+        py.detach(|| run(&ClutchModel, src, first, cols))
+            .map_err(|e| to_pyerr(py, e))?;
         done += b;
         py.check_signals()?;
     }
@@ -73,12 +80,15 @@ fn interruptible<'py, S: PointSource>(
     }
     let mut point = alloc(py, rows, 0i64)?;
     py.detach(|| {
-        point.par_chunks_mut(CHUNK * rep).enumerate().for_each(|(c, chunk)| {
-            let first = start as i64 + (c * CHUNK) as i64;
-            for (i, row) in chunk.chunks_mut(rep).enumerate() {
-                row.fill(first + i as i64);
-            }
-        })
+        point
+            .par_chunks_mut(CHUNK * rep)
+            .enumerate()
+            .for_each(|(c, chunk)| {
+                let first = start as i64 + (c * CHUNK) as i64;
+                for (i, row) in chunk.chunks_mut(rep).enumerate() {
+                    row.fill(first + i as i64);
+                }
+            })
     });
     out.set_item("point", point.into_pyarray(py))?;
     out.set_item("f_hz", f.into_pyarray(py))?;
@@ -90,17 +100,28 @@ fn interruptible<'py, S: PointSource>(
 fn base_of(py: Python<'_>, base: &PyReadonlyArray1<'_, f64>) -> PyResult<Vec<f64>> {
     let v = base.as_slice()?.to_vec();
     let arr: &[f64; NPARAM] = v.as_slice().try_into().map_err(|_| {
-        to_pyerr(py, KernelError::Shape(format!("expected {NPARAM} parameters, got {}", v.len())))
+        to_pyerr(
+            py,
+            KernelError::Shape(format!("expected {NPARAM} parameters, got {}", v.len())),
+        )
     })?;
     ClutchParams::from_array(arr).map_err(|e| to_pyerr(py, e))?;
     Ok(v)
 }
 
-fn axes_of<'a>(slots: &[usize], values: &'a [PyReadonlyArray1<'_, f64>]) -> PyResult<Vec<Axis<'a>>> {
+fn axes_of<'a>(
+    slots: &[usize],
+    values: &'a [PyReadonlyArray1<'_, f64>],
+) -> PyResult<Vec<Axis<'a>>> {
     slots
         .iter()
         .zip(values)
-        .map(|(&slot, v)| Ok(Axis { slot, values: v.as_slice()? }))
+        .map(|(&slot, v)| {
+            Ok(Axis {
+                slot,
+                values: v.as_slice()?,
+            })
+        })
         .collect()
 }
 

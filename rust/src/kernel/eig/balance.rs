@@ -136,7 +136,13 @@ pub(crate) fn balance_core<M: SqMat>(a: &mut M, mut d: Option<&mut [f64]>) {
             // After scaling by f the column norm is c*f and the row norm r/f;
             // each doubling of f moves their ratio by 4 (radix^2).
             let mut g = r * 0.5;
-            while c < g && f < SFMAX2 && c < SFMAX2 && ca < SFMAX2 && r > SFMIN2 && g > SFMIN2 && ra > SFMIN2
+            while c < g
+                && f < SFMAX2
+                && c < SFMAX2
+                && ca < SFMAX2
+                && r > SFMIN2
+                && g > SFMIN2
+                && ra > SFMIN2
             {
                 f *= 2.0;
                 c *= 2.0;
@@ -146,7 +152,13 @@ pub(crate) fn balance_core<M: SqMat>(a: &mut M, mut d: Option<&mut [f64]>) {
                 ra *= 0.5;
             }
             g = c * 0.5;
-            while g >= r && r < SFMAX2 && ra < SFMAX2 && f > SFMIN2 && c > SFMIN2 && g > SFMIN2 && ca > SFMIN2
+            while g >= r
+                && r < SFMAX2
+                && ra < SFMAX2
+                && f > SFMIN2
+                && c > SFMIN2
+                && g > SFMIN2
+                && ca > SFMIN2
             {
                 f *= 0.5;
                 c *= 0.5;
@@ -269,7 +281,11 @@ mod tests {
 
     #[test]
     fn extreme_ranges_terminate_without_overflow() {
-        let mut a = [[1.0, 1e300, 0.0], [1e-300, 1.0, 1e300], [1e-300, 1e-300, 1.0]];
+        let mut a = [
+            [1.0, 1e300, 0.0],
+            [1e-300, 1.0, 1e300],
+            [1e-300, 1e-300, 1.0],
+        ];
         let mut d = [0.0; 3];
         balance(&mut a, &mut d);
         assert!(a.iter().flatten().all(|x| x.is_finite()));
@@ -283,7 +299,11 @@ mod tests {
     fn non_finite_terminates() {
         let mut a = [[f64::NAN, 1.0], [1.0, f64::INFINITY]];
         balance(&mut a, &mut [0.0; 2]);
-        let mut b = [[1.0, f64::INFINITY, 1.0], [1.0, 1.0, f64::NAN], [1e-300, 2.0, 1.0]];
+        let mut b = [
+            [1.0, f64::INFINITY, 1.0],
+            [1.0, 1.0, f64::NAN],
+            [1e-300, 2.0, 1.0],
+        ];
         balance(&mut b, &mut [0.0; 3]);
     }
 }

@@ -91,7 +91,12 @@ pub fn eigvals_unbalanced<const N: usize>(
 /// `re`/`im` receive `n` values. Same algorithm and guarantees; it does not
 /// allocate (balancing then skips only the bookkeeping of the scale vector).
 /// Returns `Err(NoConvergence)` also if a slice is shorter than required.
-pub fn eigvals_dyn(a: &mut [f64], n: usize, re: &mut [f64], im: &mut [f64]) -> Result<(), NoConvergence> {
+pub fn eigvals_dyn(
+    a: &mut [f64],
+    n: usize,
+    re: &mut [f64],
+    im: &mut [f64],
+) -> Result<(), NoConvergence> {
     let nn = n.checked_mul(n).ok_or(NoConvergence)?;
     if a.len() < nn || re.len() < n || im.len() < n {
         return Err(NoConvergence);
@@ -433,16 +438,21 @@ fn hqr<M: SqMat>(h: &mut M, re: &mut [f64], im: &mut [f64]) -> Result<(), NoConv
             kdefl += 1;
 
             // Shifts: eigenvalues of the trailing 2x2 (or an exceptional pair).
-            let (h11, h12, h21, h22) = if kdefl % 20 == 0 {
+            let (h11, h12, h21, h22) = if kdefl.is_multiple_of(20) {
                 let s = h.at(i, i - 1).abs() + h.at(i - 1, i - 2).abs();
                 let t = 0.75 * s + h.at(i, i);
                 (t, -0.4375 * s, s, t)
-            } else if kdefl % 10 == 0 {
+            } else if kdefl.is_multiple_of(10) {
                 let s = h.at(l + 1, l).abs() + h.at(l + 2, l + 1).abs();
                 let t = 0.75 * s + h.at(l, l);
                 (t, -0.4375 * s, s, t)
             } else {
-                (h.at(i - 1, i - 1), h.at(i - 1, i), h.at(i, i - 1), h.at(i, i))
+                (
+                    h.at(i - 1, i - 1),
+                    h.at(i - 1, i),
+                    h.at(i, i - 1),
+                    h.at(i, i),
+                )
             };
             let s = h11.abs() + h12.abs() + h21.abs() + h22.abs();
             let (rt1r, rt1i, rt2r, rt2i) = if s == 0.0 {
@@ -451,7 +461,11 @@ fn hqr<M: SqMat>(h: &mut M, re: &mut [f64], im: &mut [f64]) -> Result<(), NoConv
                 // dlahqr normalises by s against over/underflow in det; inside the
                 // range-scaled band that cannot happen, and skipping it takes a
                 // division off every sweep's critical path.
-                let si = if s >= SMALL && s <= BIG { 1.0 } else { 1.0 / s };
+                let si = if (SMALL..=BIG).contains(&s) {
+                    1.0
+                } else {
+                    1.0 / s
+                };
                 let s = if si == 1.0 { 1.0 } else { s };
                 let (h11, h12, h21, h22) = (h11 * si, h12 * si, h21 * si, h22 * si);
                 let tr = 0.5 * (h11 + h22);
@@ -463,7 +477,11 @@ fn hqr<M: SqMat>(h: &mut M, re: &mut [f64], im: &mut [f64]) -> Result<(), NoConv
                     // Real pair: use the one closer to h22 twice (dlahqr).
                     let r1 = tr + rtdisc;
                     let r2 = tr - rtdisc;
-                    let r = if (r1 - h22).abs() <= (r2 - h22).abs() { r1 } else { r2 } * s;
+                    let r = if (r1 - h22).abs() <= (r2 - h22).abs() {
+                        r1
+                    } else {
+                        r2
+                    } * s;
                     (r, 0.0, r, 0.0)
                 }
             };
@@ -487,7 +505,7 @@ fn hqr<M: SqMat>(h: &mut M, re: &mut [f64], im: &mut [f64]) -> Result<(), NoConv
                 let mut v2 = h21 * (hmm + h22 - rt1r - rt2r);
                 let mut v3 = h21 * h32;
                 let sv = v1.abs() + v2.abs() + v3.abs();
-                let safe = sv >= V_LO && sv <= V_HI;
+                let safe = (V_LO..=V_HI).contains(&sv);
                 if !safe {
                     let s = (hmm - rt2r).abs() + rt2i.abs() + h21.abs();
                     let si = 1.0 / s;
@@ -525,13 +543,17 @@ fn hqr<M: SqMat>(h: &mut M, re: &mut [f64], im: &mut [f64]) -> Result<(), NoConv
                 } else if let Some(b) = next.take() {
                     b
                 } else {
-                    (h.at(k, k - 1), h.at(k + 1, k - 1), if three { h.at(k + 2, k - 1) } else { 0.0 })
+                    (
+                        h.at(k, k - 1),
+                        h.at(k + 1, k - 1),
+                        if three { h.at(k + 2, k - 1) } else { 0.0 },
+                    )
                 };
                 let mut ss = p * p + q * q + r * r;
                 // Sum of squares outside [SS_LO, SS_HI] (or NaN): normalise first
                 // so it neither underflows nor overflows.
                 let mut xs = 1.0;
-                if !(ss >= SS_LO && ss <= SS_HI) {
+                if !(SS_LO..=SS_HI).contains(&ss) {
                     let x = p.abs() + q.abs() + r.abs();
                     if x == 0.0 {
                         continue; // nothing to annihilate (bulge vanished)
@@ -578,11 +600,13 @@ fn hqr<M: SqMat>(h: &mut M, re: &mut [f64], im: &mut [f64]) -> Result<(), NoConv
                     // memory: this shortens the sweep's serial dependency chain by ~40%.
                     // Only used where no product below can overflow or lose accuracy
                     // to underflow (entries are <= ~2^302 after range scaling).
-                    if ss >= AN_LO && ss <= AN_HI {
+                    if (AN_LO..=AN_HI).contains(&ss) {
                         let (u0, u1, u2) = (ps, q, r);
                         let (b00, b01, b02) = (h.at(k, k), h.at(k, k + 1), h.at(k, k + 2));
-                        let (b10, b11, b12) = (h.at(k + 1, k), h.at(k + 1, k + 1), h.at(k + 1, k + 2));
-                        let (b20, b21, b22) = (h.at(k + 2, k), h.at(k + 2, k + 1), h.at(k + 2, k + 2));
+                        let (b10, b11, b12) =
+                            (h.at(k + 1, k), h.at(k + 1, k + 1), h.at(k + 1, k + 2));
+                        let (b20, b21, b22) =
+                            (h.at(k + 2, k), h.at(k + 2, k + 1), h.at(k + 2, k + 2));
                         let c0 = u0 * b00 + u1 * b10 + u2 * b20;
                         let d0 = b00 * u0 + b01 * u1 + b02 * u2;
                         let d1 = b10 * u0 + b11 * u1 + b12 * u2;
@@ -594,7 +618,11 @@ fn hqr<M: SqMat>(h: &mut M, re: &mut [f64], im: &mut [f64]) -> Result<(), NoConv
                         let n2 = (u2 * u0) * e;
                         let x1 = b10 - beta * (m1 - beta * n1);
                         let x2 = b20 - beta * (m2 - beta * n2);
-                        let x3 = if k + 3 <= i { -beta * ((u0 * u2) * h.at(k + 3, k + 2)) } else { 0.0 };
+                        let x3 = if k + 3 <= i {
+                            -beta * ((u0 * u2) * h.at(k + 3, k + 2))
+                        } else {
+                            0.0
+                        };
                         next = Some((x1, x2, x3));
                     }
                     for j in c0..c1 {
@@ -648,7 +676,12 @@ fn hqr<M: SqMat>(h: &mut M, re: &mut [f64], im: &mut [f64]) -> Result<(), NoConv
             im[i] = 0.0;
             hi -= 1;
         } else {
-            let (r1, i1, r2, i2) = lanv2(h.at(i - 1, i - 1), h.at(i - 1, i), h.at(i, i - 1), h.at(i, i));
+            let (r1, i1, r2, i2) = lanv2(
+                h.at(i - 1, i - 1),
+                h.at(i - 1, i),
+                h.at(i, i - 1),
+                h.at(i, i),
+            );
             re[i - 1] = r1;
             im[i - 1] = i1;
             re[i] = r2;
@@ -698,12 +731,19 @@ mod tests {
 
     fn nalgebra_eigs<const N: usize>(a: &[[f64; N]; N]) -> Vec<C> {
         let m = nalgebra::DMatrix::<f64>::from_fn(N, N, |i, j| a[i][j]);
-        m.complex_eigenvalues().iter().map(|z| (z.re, z.im)).collect()
+        m.complex_eigenvalues()
+            .iter()
+            .map(|z| (z.re, z.im))
+            .collect()
     }
 
     fn faer_eigs<const N: usize>(a: &[[f64; N]; N]) -> Vec<C> {
         let m = faer::Mat::<f64>::from_fn(N, N, |i, j| a[i][j]);
-        m.eigenvalues().expect("faer converged").iter().map(|z| (z.re, z.im)).collect()
+        m.eigenvalues()
+            .expect("faer converged")
+            .iter()
+            .map(|z| (z.re, z.im))
+            .collect()
     }
 
     /// Max distance after greedy nearest matching (each reference value takes the
@@ -805,7 +845,10 @@ mod tests {
             // Same algorithm, same operations except the skipped scale bookkeeping.
             assert!(match_err(&e, &ed) <= 1e-14 * max_mod(&e));
         }
-        assert_eq!(eigvals_dyn(&mut [1.0; 3], 2, &mut [0.0; 2], &mut [0.0; 2]), Err(NoConvergence));
+        assert_eq!(
+            eigvals_dyn(&mut [1.0; 3], 2, &mut [0.0; 2], &mut [0.0; 2]),
+            Err(NoConvergence)
+        );
         assert_eq!(eigvals_dyn(&mut [], 0, &mut [], &mut []), Ok(()));
     }
 
@@ -839,7 +882,9 @@ mod tests {
             worst_unbal = worst_unbal.max(match_err(&eu, &e0) / scale);
         }
         // Typical output: balanced ~1e-15, unbalanced ~1e-7 (error ~ eps*||A|| ~ eps*1e10).
-        eprintln!("badly scaled: balanced worst {worst_bal:.2e}, unbalanced worst {worst_unbal:.2e}");
+        eprintln!(
+            "badly scaled: balanced worst {worst_bal:.2e}, unbalanced worst {worst_unbal:.2e}"
+        );
         assert!(worst_bal < 1e-12, "{worst_bal}");
         assert!(worst_unbal > 1e3 * worst_bal);
     }
@@ -953,7 +998,9 @@ mod tests {
             inv[i][i] = 1.0;
         }
         for c in 0..N {
-            let p = (c..N).max_by(|&x, &y| m[x][c].abs().total_cmp(&m[y][c].abs())).unwrap();
+            let p = (c..N)
+                .max_by(|&x, &y| m[x][c].abs().total_cmp(&m[y][c].abs()))
+                .unwrap();
             m.swap(c, p);
             inv.swap(c, p);
             let d = m[c][c];
@@ -1013,7 +1060,14 @@ mod tests {
                 q[i][j] += rng.f();
             }
         }
-        let want = [(1.0, 2.0), (1.0, -2.0), (1.0, 2.0), (1.0, -2.0), (3.0, 0.0), (-0.5, 0.0)];
+        let want = [
+            (1.0, 2.0),
+            (1.0, -2.0),
+            (1.0, 2.0),
+            (1.0, -2.0),
+            (3.0, 0.0),
+            (-0.5, 0.0),
+        ];
         let e = ours(&conj_by(&q, &a));
         check_pairs(&e);
         // Semisimple double eigenvalue: still ~eps-accurate times conditioning.
@@ -1068,22 +1122,35 @@ mod tests {
     #[test]
     fn extreme_magnitudes() {
         // Representable eigenvalues near both ends of the exponent range.
-        let big = [[1e300, 2e300, 0.0], [-3e300, 1e300, 1e299], [0.0, 1e299, 5e299]];
+        let big = [
+            [1e300, 2e300, 0.0],
+            [-3e300, 1e300, 1e299],
+            [0.0, 1e299, 5e299],
+        ];
         let e = ours(&big);
         assert!(e.iter().all(|z| z.0.is_finite() && z.1.is_finite()));
-        let scaled: [[f64; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| big[i][j] * 1e-300));
-        let want: Vec<C> = ours(&scaled).iter().map(|z| (z.0 * 1e300, z.1 * 1e300)).collect();
+        let scaled: [[f64; 3]; 3] =
+            std::array::from_fn(|i| std::array::from_fn(|j| big[i][j] * 1e-300));
+        let want: Vec<C> = ours(&scaled)
+            .iter()
+            .map(|z| (z.0 * 1e300, z.1 * 1e300))
+            .collect();
         assert_close(&e, &want, 1e-14);
 
-        let tiny: [[f64; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| scaled[i][j] * 1e-300));
+        let tiny: [[f64; 3]; 3] =
+            std::array::from_fn(|i| std::array::from_fn(|j| scaled[i][j] * 1e-300));
         let e = ours(&tiny);
-        let want: Vec<C> = ours(&scaled).iter().map(|z| (z.0 * 1e-300, z.1 * 1e-300)).collect();
+        let want: Vec<C> = ours(&scaled)
+            .iter()
+            .map(|z| (z.0 * 1e-300, z.1 * 1e-300))
+            .collect();
         assert_close(&e, &want, 1e-14);
 
         // Mixed 1e-300 / 1e300 entries: a diagonal similarity of a modest matrix.
         let d = [1e-150, 1.0, 1e150];
         let a0 = [[1.0, 2.0, 3.0], [-1.0, 0.5, 2.0], [4.0, -2.0, 1.0]];
-        let a: [[f64; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| d[i] * a0[i][j] / d[j]));
+        let a: [[f64; 3]; 3] =
+            std::array::from_fn(|i| std::array::from_fn(|j| d[i] * a0[i][j] / d[j]));
         assert_close(&ours(&a), &ours(&a0), 1e-14);
 
         // Largest finite entries: eigenvalues ~ 2*MAX overflow -> reported as Err,
@@ -1122,7 +1189,10 @@ mod tests {
                 (pr, pi) = (pr * r - pi * i, pr * i + pi * r);
             }
             let det = det4(&a);
-            assert!((pr - det).abs() <= 1e-12 * scale.powi(4).max(1.0), "{pr} vs {det}");
+            assert!(
+                (pr - det).abs() <= 1e-12 * scale.powi(4).max(1.0),
+                "{pr} vs {det}"
+            );
             assert!(pi.abs() <= 1e-12 * scale.powi(4).max(1.0));
         }
     }
@@ -1134,7 +1204,9 @@ mod tests {
                 + a[r[0]][c[2]] * (a[r[1]][c[0]] * a[r[2]][c[1]] - a[r[1]][c[1]] * a[r[2]][c[0]])
         };
         let cols = [[1, 2, 3], [0, 2, 3], [0, 1, 3], [0, 1, 2]];
-        (0..4).map(|j| if j % 2 == 0 { 1.0 } else { -1.0 } * a[0][j] * m3([1, 2, 3], cols[j])).sum()
+        (0..4)
+            .map(|j| if j % 2 == 0 { 1.0 } else { -1.0 } * a[0][j] * m3([1, 2, 3], cols[j]))
+            .sum()
     }
 
     #[test]
@@ -1147,7 +1219,10 @@ mod tests {
                 assert_eq!(eigvals(&mut a, &mut re, &mut im), Err(NoConvergence));
                 let mut a = [[1.0; 6]; 6];
                 a[pos / 6][pos % 6] = bad;
-                assert_eq!(eigvals_unbalanced(&mut a, &mut re, &mut im), Err(NoConvergence));
+                assert_eq!(
+                    eigvals_unbalanced(&mut a, &mut re, &mut im),
+                    Err(NoConvergence)
+                );
             }
         }
     }
