@@ -59,7 +59,11 @@ pub enum TimeError {
 }
 
 fn invalid(name: &'static str, value: f64, reason: &'static str) -> TimeError {
-    TimeError::Kernel(KernelError::InvalidParameter { name, value, reason })
+    TimeError::Kernel(KernelError::InvalidParameter {
+        name,
+        value,
+        reason,
+    })
 }
 
 /// Time grid: `n` samples at spacing `dt`, checked.
@@ -102,15 +106,25 @@ where
         return None;
     }
     let norm1 = (0..N).map(|j| a.column(j).abs().sum()).fold(0.0, f64::max);
-    let s = if norm1 > THETA13 { (norm1 / THETA13).log2().ceil() as i32 } else { 0 };
+    let s = if norm1 > THETA13 {
+        (norm1 / THETA13).log2().ceil() as i32
+    } else {
+        0
+    };
     let a = a * 2f64.powi(-s);
     let id = SMatrix::<f64, N, N>::identity();
     let a2 = a * a;
     let a4 = a2 * a2;
     let a6 = a4 * a2;
     let b = &B13;
-    let u = a * (a6 * (a6 * b[13] + a4 * b[11] + a2 * b[9]) + a6 * b[7] + a4 * b[5] + a2 * b[3] + id * b[1]);
-    let v = a6 * (a6 * b[12] + a4 * b[10] + a2 * b[8]) + a6 * b[6] + a4 * b[4] + a2 * b[2] + id * b[0];
+    let u = a
+        * (a6 * (a6 * b[13] + a4 * b[11] + a2 * b[9])
+            + a6 * b[7]
+            + a4 * b[5]
+            + a2 * b[3]
+            + id * b[1]);
+    let v =
+        a6 * (a6 * b[12] + a4 * b[10] + a2 * b[8]) + a6 * b[6] + a4 * b[4] + a2 * b[2] + id * b[0];
     let mut r = (v - u).lu().solve(&(v + u))?;
     for _ in 0..s {
         r = r * r;
@@ -153,7 +167,14 @@ impl LinearStepper {
             y[i + 6] = v0[i] / s[i] / w;
         }
         check_state(y.as_slice(), 0, 0.0)?;
-        Ok(LinearStepper { phi, y, s, w, dt, k: 0 })
+        Ok(LinearStepper {
+            phi,
+            y,
+            s,
+            w,
+            dt,
+            k: 0,
+        })
     }
 
     /// The state transition matrix over one sample in scaled coordinates, and `w`.
@@ -204,7 +225,11 @@ impl ContactModel {
     pub fn new(p: &ClutchParams, clamp_load: f64) -> Result<Self, TimeError> {
         p.validate()?;
         if !(clamp_load.is_finite() && clamp_load > 0.0) {
-            return Err(invalid("clamp_load", clamp_load, "must be finite and > 0 N"));
+            return Err(invalid(
+                "clamp_load",
+                clamp_load,
+                "must be finite and > 0 N",
+            ));
         }
         let d = p.derived();
         let k = cushion_split(p.k_c, p.gamma);
@@ -216,7 +241,10 @@ impl ContactModel {
         let x0 = SVector::<f64, 6>::from([0.0, 0.0, w0, w0, w0, w0]);
         let ksm = SMatrix::<f64, 6, 6>::from_fn(|i, j| ks[i][j]);
         let load = ksm * x0;
-        let xs = kmat.lu().solve(&load).ok_or(invalid("k_c", p.k_c, "singular stiffness"))?;
+        let xs = kmat
+            .lu()
+            .solve(&load)
+            .ok_or(invalid("k_c", p.k_c, "singular stiffness"))?;
         let x_static: [f64; 6] = xs.into();
         let mut model = ContactModel {
             minv: mass_diagonal(p).map(|m| 1.0 / m),
@@ -234,7 +262,11 @@ impl ContactModel {
             model.nbar[j] = k[j] * w[j];
         }
         if model.nbar.iter().any(|&n| !(n.is_finite() && n > 0.0)) {
-            return Err(invalid("clamp_load", clamp_load, "leaves a cushion spring unloaded at rest"));
+            return Err(invalid(
+                "clamp_load",
+                clamp_load,
+                "leaves a cushion spring unloaded at rest",
+            ));
         }
         for i in 0..6 {
             for j in 0..6 {
@@ -248,7 +280,12 @@ impl ContactModel {
     #[inline]
     fn contact_w(&self, x: &[f64; 6]) -> [f64; 4] {
         let r = self.r;
-        [x[2] - r * x[1], x[3] + r * x[1], x[4] + r * x[0], x[5] - r * x[0]]
+        [
+            x[2] - r * x[1],
+            x[3] + r * x[1],
+            x[4] + r * x[0],
+            x[5] - r * x[0],
+        ]
     }
 
     /// Normal forces `N_ij >= 0` at motion `x` about the equilibrium.
@@ -261,7 +298,9 @@ impl ContactModel {
     /// Springs in contact (`N_ij > 0`) at `x`.
     pub fn in_contact(&self, x: &[f64; 6]) -> u8 {
         let w = self.contact_w(x);
-        (0..4).filter(|&j| self.nbar[j] + self.k[j] * w[j] > 0.0).count() as u8
+        (0..4)
+            .filter(|&j| self.nbar[j] + self.k[j] * w[j] > 0.0)
+            .count() as u8
     }
 
     /// Acceleration `x''` at `(x, v)`.
@@ -316,14 +355,24 @@ impl ContactStepper {
         y[..6].copy_from_slice(x0);
         y[6..].copy_from_slice(v0);
         check_state(&y, 0, 0.0)?;
-        Ok(ContactStepper { model, x: *x0, v: *v0, h: dt / substeps as f64, dt, substeps, k: 0 })
+        Ok(ContactStepper {
+            model,
+            x: *x0,
+            v: *v0,
+            h: dt / substeps as f64,
+            dt,
+            substeps,
+            k: 0,
+        })
     }
 
     #[inline]
     fn rk4(&mut self) {
         let (h, m) = (self.h, &self.model);
         let (x, v) = (self.x, self.v);
-        let add = |a: &[f64; 6], b: &[f64; 6], c: f64| -> [f64; 6] { std::array::from_fn(|i| a[i] + c * b[i]) };
+        let add = |a: &[f64; 6], b: &[f64; 6], c: f64| -> [f64; 6] {
+            std::array::from_fn(|i| a[i] + c * b[i])
+        };
         let a1 = m.accel(&x, &v);
         let (x2, v2) = (add(&x, &v, 0.5 * h), add(&v, &a1, 0.5 * h));
         let a2 = m.accel(&x2, &v2);
@@ -401,7 +450,11 @@ pub fn contact_response(
 pub fn check_steps(n: u64, substeps: u32) -> Result<(), TimeError> {
     match n.checked_mul(substeps as u64) {
         Some(s) if s <= MAX_STEPS => Ok(()),
-        _ => Err(invalid("substeps", substeps as f64, "n_samples * substeps exceeds 4e9 RK4 steps")),
+        _ => Err(invalid(
+            "substeps",
+            substeps as f64,
+            "n_samples * substeps exceeds 4e9 RK4 steps",
+        )),
     }
 }
 
@@ -412,7 +465,11 @@ mod tests {
     use nalgebra::DMatrix;
 
     fn rel(a: &[f64], b: &[f64]) -> f64 {
-        let d = a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        let d = a
+            .iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
         d / b.iter().map(|x| x.abs()).fold(0.0, f64::max)
     }
 
@@ -428,12 +485,23 @@ mod tests {
         // random-ish 12x12 of the model vs nalgebra's Al-Mohy/Higham expm
         let p = sample();
         let mut a = [[0.0; 12]; 12];
-        first_order_damped(&ClutchParams { alpha: 3.0, beta: 1e-6, ..p }, &mut a);
+        first_order_damped(
+            &ClutchParams {
+                alpha: 3.0,
+                beta: 1e-6,
+                ..p
+            },
+            &mut a,
+        );
         for h in [1e-5, 5e-5, 1e-3] {
-            let m = Mat12::from_fn(|i, j| a[i][j] * h * if j >= 6 { 1e4 } else { 1.0 } / if i >= 6 { 1e4 } else { 1.0 });
+            let m = Mat12::from_fn(|i, j| {
+                a[i][j] * h * if j >= 6 { 1e4 } else { 1.0 } / if i >= 6 { 1e4 } else { 1.0 }
+            });
             let ours = expm(&m).unwrap();
             let theirs = DMatrix::from_fn(12, 12, |i, j| m[(i, j)]).exp();
-            let d = (0..144).map(|k| (ours[k] - theirs[k]).abs()).fold(0.0, f64::max);
+            let d = (0..144)
+                .map(|k| (ours[k] - theirs[k]).abs())
+                .fold(0.0, f64::max);
             assert!(d < 1e-12 * theirs.amax(), "h={h}: {d}");
         }
         assert!(expm(&SMatrix::<f64, 2, 2>::new(f64::NAN, 0.0, 0.0, 0.0)).is_none());
@@ -442,9 +510,15 @@ mod tests {
     /// Single-mode check: a mode shape as initial condition evolves as Re(v e^{lambda t}).
     #[test]
     fn linear_response_follows_the_eigen_solution() {
-        let p = ClutchParams { mu: 0.6, ..sample() };
+        let p = ClutchParams {
+            mu: 0.6,
+            ..sample()
+        };
         let modes = crate::kernel::modes::clutch_modes(&p).unwrap();
-        let md = modes.iter().max_by(|a, b| a.sigma.total_cmp(&b.sigma)).unwrap();
+        let md = modes
+            .iter()
+            .max_by(|a, b| a.sigma.total_cmp(&b.sigma))
+            .unwrap();
         assert!(md.sigma > 0.0);
         let x0: [f64; 6] = std::array::from_fn(|i| md.shape[i].re * 1e-4);
         let v0: [f64; 6] = std::array::from_fn(|i| (md.shape[i] * md.lambda).re * 1e-4);
@@ -461,7 +535,10 @@ mod tests {
 
     #[test]
     fn nonlinear_equals_linear_in_contact() {
-        let p = ClutchParams { mu: 0.35, ..sample() };
+        let p = ClutchParams {
+            mu: 0.35,
+            ..sample()
+        };
         let x0 = [1e-7, 0.0, 0.0, 0.0, 0.0, 0.0];
         let (dt, n) = (1.0 / 20000.0, 2000u64);
         let lin = linear_response(&p, &x0, &[0.0; 6], dt, n).unwrap();
@@ -474,7 +551,12 @@ mod tests {
     fn static_equilibrium_balances_the_clamp_load() {
         let p = sample();
         let m = ContactModel::new(&p, 4000.0).unwrap();
-        assert!((m.nbar.iter().sum::<f64>() - 4000.0).abs() < 1e-6 * 4000.0, "{:?} {:?}", m.nbar, m.x_static);
+        assert!(
+            (m.nbar.iter().sum::<f64>() - 4000.0).abs() < 1e-6 * 4000.0,
+            "{:?} {:?}",
+            m.nbar,
+            m.x_static
+        );
         let a = m.accel(&[0.0; 6], &[0.0; 6]);
         assert!(a.iter().all(|&a| a == 0.0));
         // gamma = 1: no friction moment at rest, so no tilt and equal shares
@@ -486,14 +568,24 @@ mod tests {
     #[test]
     fn bad_inputs_are_errors_not_panics() {
         let p = sample();
-        assert!(matches!(linear_response(&p, &[0.0; 6], &[0.0; 6], 0.0, 10), Err(TimeError::Kernel(_))));
+        assert!(matches!(
+            linear_response(&p, &[0.0; 6], &[0.0; 6], 0.0, 10),
+            Err(TimeError::Kernel(_))
+        ));
         assert!(linear_response(&p, &[0.0; 6], &[0.0; 6], 1e-4, MAX_SAMPLES + 1).is_err());
         assert!(ContactModel::new(&p, -1.0).is_err());
         assert!(contact_response(&p, 4000.0, &[f64::NAN; 6], &[0.0; 6], 1e-4, 3, 1).is_err());
         assert!(check_steps(MAX_SAMPLES, u32::MAX).is_err());
         // an unstable response run far too long overflows into a clear error
         let q = ClutchParams { mu: 0.9, ..p };
-        let e = linear_response(&q, &[1e-4, 0.0, 0.0, 0.0, 0.0, 0.0], &[0.0; 6], 1.0, 100_000).unwrap_err();
+        let e = linear_response(
+            &q,
+            &[1e-4, 0.0, 0.0, 0.0, 0.0, 0.0],
+            &[0.0; 6],
+            1.0,
+            100_000,
+        )
+        .unwrap_err();
         assert!(matches!(e, TimeError::NonFinite { .. }), "{e}");
     }
 }

@@ -6,6 +6,8 @@ use numpy::{IntoPyArray, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
+use rayon::{ThreadPool, ThreadPoolBuilder};
+use std::sync::{Arc, Mutex};
 
 use super::errors::to_pyerr;
 use crate::kernel::params::{ClutchParams, NPARAM};
@@ -16,6 +18,32 @@ use crate::kernel::KernelError;
 
 /// Points per GIL-free batch: ~50 ms of work on two cores, so Ctrl-C answers fast.
 pub const BATCH: usize = 1 << 15;
+
+/// The thread pool of this process. After `fork` the child inherits the parent's pool
+/// bookkeeping but none of its threads, so a pool built by another pid is abandoned
+/// (never dropped: its threads do not exist here) and a fresh one is built. Thread count:
+/// `RAYON_NUM_THREADS`, else the number of cores.
+fn pool() -> PyResult<Arc<ThreadPool>> {
+    static POOL: Mutex<Option<(u32, Arc<ThreadPool>)>> = Mutex::new(None);
+    let pid = std::process::id();
+    let mut guard = POOL.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((owner, p)) = guard.as_ref() {
+        if *owner == pid {
+            return Ok(Arc::clone(p));
+        }
+    }
+    if let Some(stale) = guard.take() {
+        std::mem::forget(stale);
+    }
+    let p = Arc::new(
+        ThreadPoolBuilder::new()
+            .thread_name(|i| format!("eekrs-{i}"))
+            .build()
+            .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?,
+    );
+    *guard = Some((pid, Arc::clone(&p)));
+    Ok(p)
+}
 
 fn alloc<T: Clone>(py: Python<'_>, n: usize, v: T) -> PyResult<Vec<T>> {
     let mut out = Vec::new();
@@ -53,6 +81,7 @@ fn interruptible<'py, S: PointSource>(
             )),
         ));
     }
+    let pool = pool()?;
     let mut f = alloc(py, n * m, 0.0f64)?;
     let mut s = alloc(py, n * m, 0.0f64)?;
     let mut ok = alloc(py, n, false)?;
@@ -65,7 +94,7 @@ fn interruptible<'py, S: PointSource>(
             converged: &mut ok[done..done + b],
         };
         let first = start + done as u64;
-        py.detach(|| run(&ClutchModel, src, first, cols))
+        py.detach(|| pool.install(|| run(&ClutchModel, src, first, cols)))
             .map_err(|e| to_pyerr(py, e))?;
         done += b;
         py.check_signals()?;
@@ -75,20 +104,22 @@ fn interruptible<'py, S: PointSource>(
     let out = PyDict::new(py);
     for k in 0..src.n_axes() {
         let mut col = alloc(py, rows, 0.0f64)?;
-        py.detach(|| axis_column(src, k, start, rep, &mut col));
+        py.detach(|| pool.install(|| axis_column(src, k, start, rep, &mut col)));
         out.set_item(format!("axis{k}"), col.into_pyarray(py))?;
     }
     let mut point = alloc(py, rows, 0i64)?;
     py.detach(|| {
-        point
-            .par_chunks_mut(CHUNK * rep)
-            .enumerate()
-            .for_each(|(c, chunk)| {
-                let first = start as i64 + (c * CHUNK) as i64;
-                for (i, row) in chunk.chunks_mut(rep).enumerate() {
-                    row.fill(first + i as i64);
-                }
-            })
+        pool.install(|| {
+            point
+                .par_chunks_mut(CHUNK * rep)
+                .enumerate()
+                .for_each(|(c, chunk)| {
+                    let first = start as i64 + (c * CHUNK) as i64;
+                    for (i, row) in chunk.chunks_mut(rep).enumerate() {
+                        row.fill(first + i as i64);
+                    }
+                })
+        })
     });
     out.set_item("point", point.into_pyarray(py))?;
     out.set_item("f_hz", f.into_pyarray(py))?;
@@ -160,8 +191,8 @@ pub fn evaluate_points_py<'py>(
     interruptible(py, &src, start, count, long)
 }
 
-/// Threads in rayon's global pool (`RAYON_NUM_THREADS`, else the core count).
+/// Threads in the sweep pool (`RAYON_NUM_THREADS`, else the core count).
 #[pyfunction(name = "num_threads")]
-pub fn num_threads_py() -> usize {
-    rayon::current_num_threads()
+pub fn num_threads_py() -> PyResult<usize> {
+    Ok(pool()?.current_num_threads())
 }

@@ -1,0 +1,88 @@
+"""Ctrl-C, fork and output atomicity, exercised in subprocesses like a user would."""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import numpy as np
+import polars as pl
+
+import eekrs
+
+CHILD = textwrap.dedent(
+    """
+    import sys, time, numpy as np, eekrs
+    out = sys.argv[1]
+    g = eekrs.plate_g()
+    print("ready", flush=True)
+    try:
+        eekrs.sweep(g, out=out, mu=np.linspace(0, 1, 4000), k_f=np.geomspace(1e7, 1e8, 4000))
+        print("finished", flush=True)
+    except KeyboardInterrupt:
+        print("interrupted", repr(time.time()), flush=True)
+        # the interpreter stays usable
+        df = eekrs.sweep(g, mu=[0.1, 0.4])
+        print("usable", df.height, flush=True)
+    """
+)
+
+
+def test_ctrl_c_is_fast_and_leaves_previous_file(tmp_path):
+    target = tmp_path / "map.parquet"
+    eekrs.sweep(eekrs.plate_g(), out=target, mu=[0.1, 0.2])
+    before = pl.read_parquet(target)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", CHILD, str(target)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert proc.stdout is not None
+    assert proc.stdout.readline().strip() == "ready"
+    time.sleep(1.5)  # well inside the ~15 s sweep
+    sent = time.time()
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    lines = out.split("\n")
+    assert lines[0].startswith("interrupted"), (out, err)
+    latency = float(lines[0].split()[1]) - sent
+    assert latency < 0.5, latency
+    assert lines[1] == "usable 12"
+    # the previous complete file is untouched, and no temporary is left behind
+    assert pl.read_parquet(target).equals(before)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["map.parquet"]
+
+
+def _child_sweep(q: mp.Queue) -> None:
+    df = eekrs.sweep(
+        eekrs.plate_g(), summary=True, mu=np.linspace(0, 0.5, 50), k_f=np.geomspace(1e7, 1e8, 100)
+    )
+    q.put(int(df["unstable"].sum()))
+
+
+def test_fork_after_sweep_does_not_deadlock():
+    # rayon's pool exists in the parent once a sweep has run
+    expected = int(
+        eekrs.sweep(
+            eekrs.plate_g(),
+            summary=True,
+            mu=np.linspace(0, 0.5, 50),
+            k_f=np.geomspace(1e7, 1e8, 100),
+        )["unstable"].sum()
+    )
+    ctx = mp.get_context("fork")
+    q = ctx.Queue()
+    p = ctx.Process(target=_child_sweep, args=(q,))
+    p.start()
+    p.join(timeout=60)
+    if p.is_alive():
+        os.kill(p.pid, signal.SIGKILL)
+        raise AssertionError("forked child deadlocked")
+    assert p.exitcode == 0
+    assert q.get(timeout=5) == expected
