@@ -29,6 +29,7 @@ from .clutch import Clutch, plate_g, plate_v
 from .core import eigen, sigma_max
 from .critical import critical
 from .cushion import Cushion
+from .dynamics import DEFAULT_CLAMP_LOAD
 from .identify import label_modes, wobbling_frequencies
 from .sweep import evaluate, sweep
 
@@ -43,9 +44,10 @@ FIGURES = (
     "fig12_kf_kc.png",
 )
 
-# Clamp load at full engagement [N] and the cushion's progressive exponent: a typical
-# passenger-car cushion is a few kN over about half a millimetre.
-CLAMP_LOAD = 5000.0
+# The cushion carries the clamp load at full engagement (the same load the nonlinear time
+# response uses) and is progressive, F ~ v^3: about 0.4 mm of travel for plate G. The
+# engagement result does not depend on the load: gamma(v) = (v - d)/(v + d) is scale-free.
+CLAMP_LOAD = DEFAULT_CLAMP_LOAD
 CUSHION_EXPONENT = 3.0
 
 
