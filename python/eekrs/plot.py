@@ -80,12 +80,13 @@ def locus(
         af.plot(xs, f, color=colors(m % 10), lw=1.8, label=f"mode {m}")
         asg.plot(xs, s, color=colors(m % 10), lw=1.8)
     asg.axhline(0.0, color="k", lw=0.6)
-    for lab, v in (marks or {}).items():
+    for i, (lab, v) in enumerate((marks or {}).items()):
         for ax in (af, asg):
             ax.axvline(v, color="0.3", ls="--", lw=1)
+        # staggered so that labels of nearby lines do not overprint each other
         af.annotate(
             lab,
-            (v, 1.0),
+            (v, 0.98 - 0.45 * (i % 2)),
             xycoords=("data", "axes fraction"),
             rotation=90,
             va="top",

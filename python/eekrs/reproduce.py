@@ -112,7 +112,7 @@ def fig07(out: Path, g: Clutch, v: Clutch, n: int) -> dict[str, float]:
         df,
         x="k_f",
         logx=True,
-        marks={"plate G": g.k_f, "plate V": v.k_f, f"k_f,crit = {kf_c / 1e6:.1f} MN/m": kf_c},
+        marks={"plate G": g.k_f, f"k_f,crit = {kf_c / 1e6:.1f} MN/m": kf_c, "plate V": v.k_f},
         title=r"Fig. 7: eigenvalues against plate stiffness $k_f$ at $\mu$ = 0.35",
     )
     fig.axes[0].set_ylim(0, 2600)
