@@ -12,7 +12,7 @@ use std::sync::{Arc, Mutex};
 use super::errors::to_pyerr;
 use crate::kernel::params::{ClutchParams, NPARAM};
 use crate::kernel::sweep::{
-    axis_column, run, Axis, ClutchModel, Columns, Grid, PointSource, Scattered, CHUNK,
+    axis_column, run, Axis, ClutchModel, Columns, Grid, Model, PointSource, Scattered, CHUNK,
 };
 use crate::kernel::KernelError;
 
@@ -23,7 +23,7 @@ pub const BATCH: usize = 1 << 15;
 /// bookkeeping but none of its threads, so a pool built by another pid is abandoned
 /// (never dropped: its threads do not exist here) and a fresh one is built. Thread count:
 /// `RAYON_NUM_THREADS`, else the number of cores.
-fn pool() -> PyResult<Arc<ThreadPool>> {
+pub(super) fn pool() -> PyResult<Arc<ThreadPool>> {
     static POOL: Mutex<Option<(u32, Arc<ThreadPool>)>> = Mutex::new(None);
     let pid = std::process::id();
     let mut guard = POOL.lock().unwrap_or_else(|e| e.into_inner());
@@ -45,7 +45,7 @@ fn pool() -> PyResult<Arc<ThreadPool>> {
     Ok(p)
 }
 
-fn alloc<T: Clone>(py: Python<'_>, n: usize, v: T) -> PyResult<Vec<T>> {
+pub(super) fn alloc<T: Clone>(py: Python<'_>, n: usize, v: T) -> PyResult<Vec<T>> {
     let mut out = Vec::new();
     out.try_reserve_exact(n).map_err(|_| {
         to_pyerr(
@@ -60,14 +60,15 @@ fn alloc<T: Clone>(py: Python<'_>, n: usize, v: T) -> PyResult<Vec<T>> {
 /// Evaluate points `start..start+count` and return the frame's columns as a dict of NumPy
 /// arrays: `f_hz`, `sigma` (6 per point), `converged` (1 per point), `point` and one
 /// `axis{k}` column per varying parameter, repeated 6 times per point when `long`.
-fn interruptible<'py, S: PointSource>(
+pub(super) fn interruptible<'py, Mo: Model, S: PointSource>(
     py: Python<'py>,
+    model: &Mo,
     src: &S,
     start: u64,
     count: u64,
     long: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let m = 6usize;
+    let m = model.n_modes();
     let n = usize::try_from(count)
         .ok()
         .filter(|n| n.checked_mul(m).is_some())
@@ -94,7 +95,7 @@ fn interruptible<'py, S: PointSource>(
             converged: &mut ok[done..done + b],
         };
         let first = start + done as u64;
-        py.detach(|| pool.install(|| run(&ClutchModel, src, first, cols)))
+        py.detach(|| pool.install(|| run(model, src, first, cols)))
             .map_err(|e| to_pyerr(py, e))?;
         done += b;
         py.check_signals()?;
@@ -140,7 +141,7 @@ fn base_of(py: Python<'_>, base: &PyReadonlyArray1<'_, f64>) -> PyResult<Vec<f64
     Ok(v)
 }
 
-fn axes_of<'a>(
+pub(super) fn axes_of<'a>(
     slots: &[usize],
     values: &'a [PyReadonlyArray1<'_, f64>],
 ) -> PyResult<Vec<Axis<'a>>> {
@@ -171,7 +172,7 @@ pub fn sweep_grid_py<'py>(
     let base = base_of(py, &base)?;
     let axes = axes_of(&slots, &values)?;
     let grid = Grid::new(&base, axes).map_err(|e| to_pyerr(py, e))?;
-    interruptible(py, &grid, start, count, long)
+    interruptible(py, &ClutchModel, &grid, start, count, long)
 }
 
 /// Points `start..start+count` of equal-length columns.
@@ -188,7 +189,7 @@ pub fn evaluate_points_py<'py>(
     let base = base_of(py, &base)?;
     let cols = axes_of(&slots, &values)?;
     let src = Scattered::new(&base, cols).map_err(|e| to_pyerr(py, e))?;
-    interruptible(py, &src, start, count, long)
+    interruptible(py, &ClutchModel, &src, start, count, long)
 }
 
 /// Threads in the sweep pool (`RAYON_NUM_THREADS`, else the core count).
