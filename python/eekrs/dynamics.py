@@ -96,7 +96,13 @@ def _n_samples(t_end: float, fs: float) -> int:
 def _substeps(clutch: Clutch, fs: float, substeps: Any) -> int:
     if substeps is None:
         f_max = float(_eekrs.roots(clutch.vector())[0].max())
-        return max(1, math.ceil(STEPS_PER_PERIOD * f_max / fs))
+        need = STEPS_PER_PERIOD * f_max / fs
+        if not need <= MAX_STEPS:
+            raise InvalidParameterError(
+                f"fs = {fs!r} Hz is too low for the nonlinear integrator: it would need "
+                f"{need:.3g} RK4 substeps per sample (at most {MAX_STEPS:.0e}); raise fs"
+            )
+        return max(1, math.ceil(need))
     if isinstance(substeps, bool) or not isinstance(substeps, int | np.integer) or substeps < 1:
         raise InvalidParameterError(f"substeps = {substeps!r} is invalid; allowed: integer >= 1")
     return int(substeps)
