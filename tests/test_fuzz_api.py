@@ -41,7 +41,7 @@ def test_single_point_functions(changes: dict[str, Any]) -> None:
     try:
         m, k = eekrs.matrices(c)
         e = eekrs.eigen(c)
-        frame, shapes = eekrs.modes(c)
+        _, shapes = eekrs.modes(c)
     except eekrs.EekrsError:
         return
     assert m.shape == k.shape == (6, 6)

@@ -199,6 +199,7 @@ def sweep(
     summary: bool = False,
     track: bool = False,
     chunk_points: int | None = None,
+    client: Any = None,
     **axes: Any,
 ) -> pl.DataFrame: ...
 
@@ -211,6 +212,7 @@ def sweep(
     summary: bool = False,
     track: bool = False,
     chunk_points: int | None = None,
+    client: Any = None,
     **axes: Any,
 ) -> pl.LazyFrame: ...
 
@@ -222,6 +224,7 @@ def sweep(
     summary: bool = False,
     track: bool = False,
     chunk_points: int | None = None,
+    client: Any = None,
     **axes: Any,
 ) -> pl.DataFrame | pl.LazyFrame:
     """Roots over the cartesian grid of the given axes, all other parameters from ``base``.
@@ -240,6 +243,10 @@ def sweep(
         of lambda and eigenvector correlation) instead of the frequency rank.
     chunk_points : int, optional
         Points per chunk with ``out=`` (default 131072).
+    client : dask.distributed.Client, optional
+        Run the chunks on this Dask cluster; ``out`` is then a directory that receives one
+        parquet part per chunk, and re-running the call resumes it (see
+        ``docs/distributed.md``).
     **axes : array_like
         ``name=values`` for each swept parameter (1-D, finite, in range).
 
@@ -273,6 +280,20 @@ def sweep(
         def post(df: pl.DataFrame) -> pl.DataFrame:
             return track_frame(base, df, next(iter(arrays)))
 
+    if client is not None:
+        from .distributed import run_distributed
+
+        return run_distributed(
+            client,
+            base,
+            arrays,
+            True,
+            n,
+            out=out,
+            summary=summary,
+            chunk_points=chunk_points,
+            meta=_meta("sweep", base, arrays, summary, True),
+        )
     return _run(
         base,
         arrays,
@@ -293,6 +314,7 @@ def evaluate(
     out: None = None,
     summary: bool = False,
     chunk_points: int | None = None,
+    client: Any = None,
     **columns: Any,
 ) -> pl.DataFrame: ...
 
@@ -304,6 +326,7 @@ def evaluate(
     out: str | os.PathLike[str],
     summary: bool = False,
     chunk_points: int | None = None,
+    client: Any = None,
     **columns: Any,
 ) -> pl.LazyFrame: ...
 
@@ -314,11 +337,13 @@ def evaluate(
     out: str | os.PathLike[str] | None = None,
     summary: bool = False,
     chunk_points: int | None = None,
+    client: Any = None,
     **columns: Any,
 ) -> pl.DataFrame | pl.LazyFrame:
     """Roots at scattered points: equal-length columns, point ``i`` takes element ``i``.
 
-    Same frame format as :func:`sweep` (no cartesian product).
+    Same frame format as :func:`sweep` (no cartesian product); ``out``, ``chunk_points``
+    and ``client`` (a Dask cluster, ``out`` a directory) as there.
 
     Examples
     --------
@@ -335,6 +360,20 @@ def evaluate(
             + ", ".join(f"{k}: {v.size}" for k, v in arrays.items())
         )
     n = sizes.pop() if sizes else 1
+    if client is not None:
+        from .distributed import run_distributed
+
+        return run_distributed(
+            client,
+            base,
+            arrays,
+            False,
+            n,
+            out=out,
+            summary=summary,
+            chunk_points=chunk_points,
+            meta=_meta("evaluate", base, arrays, summary, False),
+        )
     return _run(
         base,
         arrays,
