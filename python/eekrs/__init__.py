@@ -7,9 +7,10 @@ returned as Polars DataFrames. Units are SI; a mode is unstable when ``sigma > 0
 
 from __future__ import annotations
 
-from . import dynamics, errors, figures_dynamics, identify, plot
+from . import analysis, dynamics, errors, figures_dynamics, identify, linear, plot
 from ._eekrs import __version__
 from ._parquet import read_metadata
+from .analysis import boundary, monte_carlo, sensitivity
 from .animate import animate
 from .clutch import YOUNG_RATIO_V_G, Clutch, plate_g, plate_v
 from .core import DOF_NAMES, STABILITY_RTOL, eigen, matrices, modes
@@ -30,6 +31,7 @@ from .errors import (
     InvalidParameterError,
     NoCrossingError,
 )
+from .linear import LinearModel
 from .sweep import evaluate, sweep
 
 __all__ = [
@@ -43,9 +45,12 @@ __all__ = [
     "EekrsError",
     "GridTooLargeError",
     "InvalidParameterError",
+    "LinearModel",
     "NoCrossingError",
     "__version__",
+    "analysis",
     "animate",
+    "boundary",
     "critical",
     "dynamics",
     "edge_displacement",
@@ -56,12 +61,15 @@ __all__ = [
     "growth_rate",
     "identify",
     "limit_cycle",
+    "linear",
     "matrices",
     "modes",
+    "monte_carlo",
     "plate_g",
     "plate_v",
     "plot",
     "read_metadata",
+    "sensitivity",
     "simulate",
     "sweep",
     "travel_direction",

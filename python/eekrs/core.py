@@ -13,6 +13,7 @@ import polars as pl
 from . import _eekrs
 from .clutch import Clutch
 from .errors import InvalidParameterError
+from .linear import LinearModel
 
 __all__ = ["DOF_NAMES", "STABILITY_RTOL", "eigen", "matrices", "modes", "sigma_max"]
 
@@ -26,7 +27,9 @@ def _vector(clutch: Clutch) -> npt.NDArray[np.float64]:
     return clutch.vector()
 
 
-def matrices(clutch: Clutch) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+def matrices(
+    clutch: Clutch | LinearModel,
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """Mass and stiffness matrices ``(M, K)``, 6x6, DOF order ``DOF_NAMES``.
 
     Examples
@@ -38,10 +41,13 @@ def matrices(clutch: Clutch) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.fl
     >>> bool(np.allclose(M, np.diag(np.diag(M))))
     True
     """
+    if isinstance(clutch, LinearModel):
+        m, k, _ = clutch.matrices()
+        return m, k
     return _eekrs.matrices(_vector(clutch))
 
 
-def eigen(clutch: Clutch) -> pl.DataFrame:
+def eigen(clutch: Clutch | LinearModel) -> pl.DataFrame:
     """The six reported roots: DataFrame ``mode, f_hz, sigma`` in ascending ``f_hz``.
 
     Examples
@@ -53,6 +59,8 @@ def eigen(clutch: Clutch) -> pl.DataFrame:
     >>> bool(df["sigma"].max() > 0)  # plate G flutters at mu = 0.35
     True
     """
+    if isinstance(clutch, LinearModel):
+        return clutch.eigen()
     f, s = _eekrs.roots(_vector(clutch))
     return pl.DataFrame(
         {"mode": np.arange(6, dtype=np.int64), "f_hz": f, "sigma": s},
@@ -72,7 +80,7 @@ def sigma_max(clutch: Clutch) -> float:
     return float(np.max(s))
 
 
-def modes(clutch: Clutch) -> tuple[pl.DataFrame, npt.NDArray[np.complex128]]:
+def modes(clutch: Clutch | LinearModel) -> tuple[pl.DataFrame, npt.NDArray[np.complex128]]:
     """Reported roots with right eigenvectors.
 
     Returns
@@ -90,6 +98,9 @@ def modes(clutch: Clutch) -> tuple[pl.DataFrame, npt.NDArray[np.complex128]]:
     >>> frame.shape, shapes.shape
     ((36, 6), (6, 6))
     """
+    if isinstance(clutch, LinearModel):
+        out: tuple[pl.DataFrame, npt.NDArray[np.complex128]] = clutch.modes()
+        return out
     f, s, re, im = _eekrs.modes(_vector(clutch))
     shapes = re + 1j * im
     frame = pl.DataFrame(

@@ -22,6 +22,7 @@ from . import _eekrs
 from ._validate import PARAM_NAMES, check_name, check_scalar
 from .clutch import Clutch
 from .errors import InvalidParameterError, NoCrossingError
+from .linear import LinearModel
 from .sweep import SLOT
 
 __all__ = ["critical"]
@@ -61,7 +62,7 @@ def _smooth_margin(vec_at: Callable[[float], np.ndarray], x_unstable: float, dam
 
 
 def critical(
-    base: Clutch,
+    base: Clutch | LinearModel,
     name: str,
     bracket: tuple[float, float],
     *,
@@ -103,6 +104,8 @@ def critical(
     >>> round(mu_c, 4)
     0.3301
     """
+    if isinstance(base, LinearModel):
+        return base.critical(name, bracket, n_scan=n_scan, log=log, rtol=rtol, **fixed)
     check_name(name)
     if name not in PARAM_NAMES:
         raise InvalidParameterError(f"unknown parameter {name!r}")

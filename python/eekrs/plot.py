@@ -24,7 +24,7 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from .errors import InvalidParameterError  # noqa: E402
 
-__all__ = ["LABELS", "locus", "stability_map"]
+__all__ = ["LABELS", "locus", "stability_map", "tornado"]
 
 LABELS: dict[str, str] = {
     "mu": r"friction coefficient $\mu$",
@@ -174,6 +174,9 @@ def stability_map(
             ax.axhline(v, color="k", ls=":", lw=1, label=f"baseline {name}")
     for lab, (cx, cy) in (curves or {}).items():
         ax.plot(cx, cy, color="gold", lw=2.2, ls="-.", label=lab)
+    # overlays must not stretch the axes past the mapped grid
+    ax.set_xlim(xs[0], xs[-1])
+    ax.set_ylim(ys[0], ys[-1])
     for i, (lab, (px, py)) in enumerate((points or {}).items()):
         ax.plot(px, py, marker="os^D"[i % 4], ms=9, mfc="w", mec="k", ls="", label=lab)
     if logx:
@@ -187,3 +190,13 @@ def stability_map(
     if title:
         ax.set_title(title)
     return fig
+
+
+def tornado(base: Any, *, names: Sequence[str] | None = None) -> Figure:
+    """Bars of ``d sigma_max / d ln p`` over the parameters at a design point.
+
+    See :func:`eekrs.analysis.tornado`, which this calls.
+    """
+    from .analysis import tornado as _tornado
+
+    return _tornado(base, names=list(names) if names is not None else None)

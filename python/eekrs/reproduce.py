@@ -25,6 +25,7 @@ import polars as pl
 
 from . import plot
 from ._progress import Progress
+from .analysis import boundary
 from .clutch import Clutch, plate_g, plate_v
 from .core import eigen, sigma_max
 from .critical import critical
@@ -129,6 +130,22 @@ def _map(
     return df
 
 
+def _boundary_curve(
+    g: Clutch, name: str, bracket: tuple[float, float], **axis: Any
+) -> dict[str, tuple[Any, Any]]:
+    """The boundary found by root finding along one axis, to overlay on a map.
+
+    It should lie on the map's contour: the contour comes from the grid, this line from
+    ``eekrs.critical`` at each axis value.
+    """
+    df = boundary(g, name, bracket, **axis)
+    ((aname, _),) = axis.items()
+    d = df.drop_nulls().filter(df[f"{name}_crit"].is_not_nan())
+    xs, ys = d[aname].to_numpy(), d[f"{name}_crit"].to_numpy()
+    # every map here has the axis on x and the critical parameter on y
+    return {f"{name}_crit by root finding": (xs, ys)}
+
+
 def fig09(out: Path, g: Clutch, n: int) -> None:
     d = 0.5 * (g.r_o - g.r_i)
     # +/- delta would make r_i = r_o at one corner (a plate of zero area): stop just short
@@ -145,6 +162,9 @@ def fig09(out: Path, g: Clutch, n: int) -> None:
         y="r_o",
         baseline={"r_i": g.r_i, "r_o": g.r_o},
         points={"plate G": (g.r_i, g.r_o), "r_o + 15 %": (g.r_i, 1.15 * g.r_o)},
+        curves=_boundary_curve(
+            g, "r_o", (g.r_o + dd, g.r_o - dd), r_i=np.linspace(g.r_i - dd, g.r_i + 0.9 * dd, 25)
+        ),
         title=r"Fig. 9: plate G, $\mu$ = 0.35, radii varied by $\pm\delta$",
     )
 
@@ -164,6 +184,9 @@ def fig10(out: Path, g: Clutch, v: Clutch, n: int) -> None:
             "plate V": (v.k_f, v.l),
             "G, l - 10 %": (g.k_f, 0.9 * g.l),
         },
+        curves=_boundary_curve(
+            g, "l", (0.7 * g.l, 1.3 * g.l), k_f=np.geomspace(g.k_f / 3, g.k_f * 3, 25)
+        ),
         title=r"Fig. 10: half thickness $\ell$ and plate stiffness $k_f$, $\mu$ = 0.35",
     )
 
@@ -178,6 +201,7 @@ def fig11(out: Path, g: Clutch, v: Clutch, n: int) -> None:
         y="mu",
         logx=True,
         points={"plate G": (g.k_f, g.mu), "plate V": (v.k_f, v.mu)},
+        curves=_boundary_curve(g, "mu", (0.0, 1.0), k_f=np.geomspace(1e7, 1.5e8, 25)),
         title=r"Fig. 11: friction $\mu$ and plate stiffness $k_f$ (G and V at $\mu$ = 0.35)",
     )
 

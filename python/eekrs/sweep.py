@@ -32,6 +32,7 @@ from ._parquet import atomic_writer
 from ._validate import PARAM_NAMES, check_array, check_name
 from .clutch import Clutch
 from .errors import GridTooLargeError, InvalidParameterError
+from .linear import LinearModel
 
 __all__ = ["evaluate", "sweep"]
 
@@ -262,6 +263,12 @@ def sweep(
     >>> s["unstable"].to_list()
     [False, True]
     """
+    if isinstance(base, LinearModel):
+        if out is not None or client is not None or track:
+            raise InvalidParameterError(
+                "LinearModel sweeps are in memory only (no out=, client= or track=)"
+            )
+        return base.sweep(summary=summary, **axes)
     arrays = _axes(base, axes)
     n = math.prod(v.size for v in arrays.values())
     if n >= 2**62:
@@ -352,6 +359,12 @@ def evaluate(
     >>> df.select("mu", "k_f", "point").rows()
     [(0.2, 30000000.0, 0), (0.4, 60000000.0, 1)]
     """
+    if isinstance(base, LinearModel):
+        if out is not None or client is not None:
+            raise InvalidParameterError(
+                "LinearModel evaluations are in memory only (no out= or client=)"
+            )
+        return base.evaluate(summary=summary, **columns)
     arrays = _axes(base, columns, grid=False)
     sizes = {v.size for v in arrays.values()}
     if len(sizes) > 1:

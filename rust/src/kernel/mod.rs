@@ -6,6 +6,7 @@
 pub mod clutch;
 pub mod eig;
 pub mod error;
+pub mod linear;
 pub mod modes;
 pub mod params;
 pub mod roots;

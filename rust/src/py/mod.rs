@@ -6,6 +6,7 @@
 
 mod arrays;
 mod errors;
+mod linear;
 mod run;
 mod time;
 
@@ -25,5 +26,6 @@ fn _eekrs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::evaluate_points_py, m)?)?;
     m.add_function(wrap_pyfunction!(run::num_threads_py, m)?)?;
     time::register(m)?;
+    linear::register(m)?;
     Ok(())
 }

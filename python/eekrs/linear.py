@@ -1,0 +1,489 @@
+"""General linear models ``M(p) X'' + C(p) X' + K(p) X = 0`` of any size, solved by the kernel.
+
+The matrices are affine in named parameters, ``K(p) = K + sum_i p_i dK[name_i]`` (same for
+``M`` and ``C``), so a user's own friction model (or the clutch itself, see
+:meth:`LinearModel.from_clutch`) gets the sweep engine, critical values and modes. Roots are
+reported as for the clutch: ``n`` of them, ``f_hz = Im(lambda)/(2 pi)`` [Hz], ``sigma =
+Re(lambda)`` [1/s], unstable when ``sigma > STABILITY_RTOL * |lambda|``. Units are whatever
+the matrices are in (SI for the clutch). ``M(p)`` must be symmetric positive definite; a
+point where it is not is reported as not converged (NaN roots).
+"""
+
+from __future__ import annotations
+
+import keyword
+import math
+import numbers
+from collections.abc import Callable, Mapping
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+import polars as pl
+from scipy.optimize import brentq
+
+from . import _eekrs
+from .errors import ConvergenceError, GridTooLargeError, InvalidParameterError, NoCrossingError
+
+__all__ = ["LinearModel", "critical_of"]
+
+Array = npt.NDArray[np.float64]
+# keyword arguments of the methods that take parameter names as **kwargs
+_RESERVED = frozenset({"summary", "out", "chunk_points", "client", "track", "n_scan", "log"})
+_RESERVED |= {"rtol", "name", "bracket", "self"}
+
+
+def _matrix(what: str, a: Any, n: int | None) -> Array:
+    try:
+        m = np.array(a, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InvalidParameterError(f"{what} must be a square array of numbers") from None
+    if m.ndim != 2 or m.shape[0] != m.shape[1] or m.shape[0] == 0:
+        raise InvalidParameterError(f"{what} must be a non-empty square matrix, got {m.shape}")
+    if n is not None and m.shape[0] != n:
+        raise InvalidParameterError(f"{what} has shape {m.shape}, expected ({n}, {n})")
+    if not np.isfinite(m).all():
+        i, j = np.argwhere(~np.isfinite(m))[0]
+        raise InvalidParameterError(f"{what}[{i}, {j}] = {m[i, j]!r} is not finite")
+    return m
+
+
+def _check_symmetric(what: str, m: Array) -> None:
+    scale = float(np.max(np.abs(m))) or 1.0
+    err = float(np.max(np.abs(m - m.T)))
+    if err > 1e-12 * scale:
+        raise InvalidParameterError(
+            f"{what} must be symmetric: max |{what} - {what}^T| = {err:.3g} "
+            f"(relative {err / scale:.3g})"
+        )
+
+
+def _number(name: str, v: Any) -> float:
+    if not isinstance(v, numbers.Real | np.floating | np.integer) or isinstance(v, bool):
+        raise InvalidParameterError(f"{name} = {v!r} is not a number")
+    x = float(v)
+    if not math.isfinite(x):
+        raise InvalidParameterError(f"{name} = {x!r} is not finite")
+    return x
+
+
+def _axis(name: str, values: Any) -> Array:
+    try:
+        a = np.ascontiguousarray(values, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InvalidParameterError(f"axis {name} must be a 1-D array of numbers") from None
+    a = a.reshape(1) if a.ndim == 0 else a
+    if a.ndim != 1 or a.size == 0:
+        raise InvalidParameterError(f"axis {name} must be 1-D and non-empty, got {a.shape}")
+    if not np.isfinite(a).all():
+        i = int(np.argmax(~np.isfinite(a)))
+        raise InvalidParameterError(f"{name}[{i}] = {float(a[i])!r} is not finite")
+    return a
+
+
+def _pair_disc(lam: np.ndarray) -> Array:
+    """Smallest ``Re((nu_i - nu_j)^2) / max|nu|^2`` over pairs (see ``eekrs.sweep``)."""
+    n = lam.shape[1]
+    if n < 2:
+        return np.full(lam.shape[0], np.inf)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        lam = lam / np.max(np.abs(lam), axis=1, keepdims=True)
+        nu = -(lam**2)
+        i, j = np.triu_indices(n, 1)
+        out: Array = ((nu[:, i] - nu[:, j]) ** 2).real.min(axis=1)
+    return out
+
+
+def _frame(names: list[str], cols: dict[str, Any], summary: bool, nm: int) -> pl.DataFrame:
+    f, s, ok, point = cols["f_hz"], cols["sigma"], cols["converged"], cols["point"]
+    out: dict[str, Any] = {name: cols[f"axis{k}"] for k, name in enumerate(names)}
+    n = ok.size
+    if summary:
+        f2, s2 = f.reshape(n, nm), s.reshape(n, nm)
+        with np.errstate(invalid="ignore"):
+            k = np.argmax(np.where(np.isnan(s2), -np.inf, s2), axis=1)
+            rows = np.arange(n)
+            smax, fmax = s2[rows, k], f2[rows, k]
+            unstable = smax > _eekrs.STABILITY_RTOL * np.hypot(2 * np.pi * fmax, smax)
+        out |= {
+            "point": point,
+            "sigma_max": smax,
+            "f_hz_at_max": fmax,
+            "unstable": unstable,
+            "pair_disc": _pair_disc(s2 + 2j * np.pi * f2),
+            "converged": ok,
+        }
+        return pl.DataFrame(out)
+    out |= {
+        "point": point,
+        "mode": np.tile(np.arange(nm, dtype=np.int16), n),
+        "f_hz": f,
+        "sigma": s,
+        "converged": np.repeat(ok, nm),
+    }
+    return pl.DataFrame(out)
+
+
+def _unstable(lam: np.ndarray) -> bool:
+    if not np.isfinite(lam).all():
+        return False
+    k = int(np.argmax(lam.real))
+    return bool(lam.real[k] > _eekrs.STABILITY_RTOL * abs(lam[k]))
+
+
+def critical_of(
+    lam_at: Callable[[float], np.ndarray],
+    name: str,
+    bracket: tuple[float, float],
+    *,
+    damped: bool,
+    n_scan: int = 64,
+    log: bool = False,
+    rtol: float = 1e-10,
+) -> float:
+    """First ``x`` in ``bracket`` where the roots ``lam_at(x)`` turn unstable.
+
+    The algorithm of :func:`eekrs.critical` for any model: a scan for the first unstable
+    sample, then Brent's method on a margin that is smooth through the boundary (undamped:
+    the signed discriminant of the coalescing pair of ``nu = -lambda^2``, or ``min Re(nu)``
+    for a divergence; damped: ``-sigma_max``, its zero bracketed by samples that truly decay
+    and grow even when the growth is below the round-off threshold, as it is for tiny
+    damping), bisection on the flag as the fallback.
+    """
+    try:
+        lo, hi = float(bracket[0]), float(bracket[1])
+    except (TypeError, ValueError, IndexError):
+        raise InvalidParameterError(f"bracket must be two numbers, got {bracket!r}") from None
+    if not (math.isfinite(lo) and math.isfinite(hi)) or lo == hi:
+        raise InvalidParameterError(f"bracket = {bracket!r} must be two distinct finite numbers")
+    if not isinstance(n_scan, int) or n_scan < 2:
+        raise InvalidParameterError(f"n_scan = {n_scan!r} must be an int >= 2")
+    if log and min(lo, hi) <= 0:
+        raise InvalidParameterError(f"log=True needs a positive bracket, got {bracket!r}")
+    xs = np.geomspace(lo, hi, n_scan) if log else np.linspace(lo, hi, n_scan)
+    flags = np.array([_unstable(lam_at(float(x))) for x in xs])
+    if flags[0]:
+        raise NoCrossingError(f"{name} = {lo!r} (start of the bracket) is already unstable")
+    if not flags.any():
+        raise NoCrossingError(
+            f"no instability for {name} in [{min(lo, hi)!r}, {max(lo, hi)!r}] "
+            f"({n_scan} samples); widen the bracket"
+        )
+    j = int(np.argmax(flags))
+    a, b = float(xs[j - 1]), float(xs[j])
+    g: Callable[[float], float]
+    if damped:
+
+        def g(x: float) -> float:
+            return -float(np.max(lam_at(x).real))
+    else:
+        lam_u = lam_at(b)
+        nu_u = -(lam_u**2)
+        k = int(np.argmax(lam_u.real))
+        if abs(lam_u[k].imag) <= _eekrs.STABILITY_RTOL * abs(lam_u[k]):
+            scale = float(np.max(np.abs(nu_u)))
+
+            def g(x: float) -> float:
+                return float(np.min((-(lam_at(x) ** 2)).real)) / scale
+        else:
+            ref, scale = nu_u[k].real, abs(nu_u[k])
+
+            def g(x: float) -> float:
+                nu = -(lam_at(x) ** 2)
+                i, jj = np.argsort(np.abs(nu - ref))[:2]
+                return float(((nu[i] - nu[jj]) ** 2).real) / scale**2
+
+    ga, gb = g(a), g(b)
+    if damped and gb < 0 <= -ga:
+        # tiny damping: the last "stable" sample may grow by less than the round-off
+        # threshold; walk back to a sample that truly decays, so the root is sigma_max = 0
+        for i in range(j - 1, -1, -1):
+            a = float(xs[i])
+            if (ga := g(a)) > 0:
+                b, gb = float(xs[i + 1]), g(float(xs[i + 1]))
+                break
+    if ga > 0 > gb:
+        return float(brentq(g, a, b, xtol=1e-300, rtol=max(rtol, 4 * np.finfo(float).eps)))
+    while abs(b - a) > rtol * max(abs(a), abs(b)):
+        m = 0.5 * (a + b)
+        if _unstable(lam_at(m)):
+            b = m
+        else:
+            a = m
+    return 0.5 * (a + b)
+
+
+class LinearModel:
+    """``M(p) X'' + C(p) X' + K(p) X = 0`` with matrices affine in named parameters.
+
+    Parameters
+    ----------
+    M, K : array_like, (n, n)
+        Mass (symmetric positive definite) and stiffness (any real) matrices at ``p = 0``.
+    C : array_like, (n, n), optional
+        Damping matrix; with neither ``C`` nor ``dC`` the model is undamped and solved as
+        the ``n x n`` problem ``M^-1 K``, otherwise as the ``2n`` first-order one.
+    params : dict, optional
+        ``{name: default}``: the parameters, in order (their slots in the kernel's vector).
+    dM, dC, dK : dict, optional
+        ``{name: (n, n) array}``: ``M(p) = M + sum p[name] dM[name]`` (``dM`` symmetric).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from eekrs.linear import LinearModel
+    >>> m = LinearModel(
+    ...     np.eye(2), [[4.0, 0.0], [0.0, 1.0]], params={"mu": 0.0},
+    ...     dK={"mu": [[0.0, 1.0], [-1.0, 0.0]]})
+    >>> round(m.critical("mu", (0.0, 3.0)), 9)  # |k1 - k2| / (2 kc)
+    1.5
+    >>> m.sweep(summary=True, mu=[1.0, 2.0])["unstable"].to_list()
+    [False, True]
+    """
+
+    def __init__(
+        self,
+        M: Any,
+        K: Any,
+        C: Any = None,
+        *,
+        params: Mapping[str, float] | None = None,
+        dM: Mapping[str, Any] | None = None,
+        dC: Mapping[str, Any] | None = None,
+        dK: Mapping[str, Any] | None = None,
+    ) -> None:
+        m = _matrix("M", M, None)
+        n = m.shape[0]
+        k = _matrix("K", K, n)
+        c = None if C is None else _matrix("C", C, n)
+        _check_symmetric("M", m)
+        params = dict(params or {})
+        for name, v in params.items():
+            if not isinstance(name, str) or not name.isidentifier() or keyword.iskeyword(name):
+                raise InvalidParameterError(f"parameter name {name!r} is not an identifier")
+            if name in _RESERVED:
+                raise InvalidParameterError(
+                    f"parameter name {name!r} is reserved (a keyword of the methods)"
+                )
+            params[name] = _number(name, v)
+        names = list(params)
+        derivs: dict[str, dict[str, Array]] = {}
+        for what, d in (("dM", dM), ("dK", dK), ("dC", dC)):
+            derivs[what] = {}
+            for name, a in dict(d or {}).items():
+                if name not in params:
+                    raise InvalidParameterError(
+                        f"{what}: unknown parameter {name!r}; declared in params: "
+                        f"{', '.join(names) or '(none)'}"
+                    )
+                derivs[what][name] = _matrix(f"{what}[{name!r}]", a, n)
+                if what == "dM":
+                    _check_symmetric(f"dM[{name!r}]", derivs[what][name])
+        self._n = n
+        self._m, self._k, self._c = m, k, c
+        self._d = derivs
+        self._defaults = params
+        self._names = names
+        self._damped = c is not None or bool(derivs["dC"])
+        self.M_at(**params)  # validates positive definiteness at the defaults
+
+        def flat(what: str) -> list[Array | None]:
+            return [
+                np.ascontiguousarray(derivs[what][x].ravel()) if x in derivs[what] else None
+                for x in names
+            ]
+
+        cc = c if c is not None else (np.zeros((n, n)) if self._damped else None)
+        # looked up by name so that this typechecks with and without the class in the stub
+        self._kernel = _eekrs.__dict__["LinearKernel"](
+            n,
+            np.ascontiguousarray(m.ravel()),
+            np.ascontiguousarray(k.ravel()),
+            None if cc is None else np.ascontiguousarray(cc.ravel()),
+            flat("dM"),
+            flat("dK"),
+            flat("dC"),
+        )
+
+    # -- construction --------------------------------------------------------------------
+    @classmethod
+    def from_clutch(cls, clutch: Any) -> LinearModel:
+        """The clutch at ``clutch`` as a linear model in ``mu`` (its friction part is exactly
+        linear in ``mu``), with its Rayleigh damping ``C = alpha M + beta K_s`` if any."""
+        from .core import matrices
+
+        mass, k0 = matrices(clutch.replace(mu=0.0))
+        _, k1 = matrices(clutch.replace(mu=1.0))
+        damp = clutch.alpha * mass + clutch.beta * k0 if clutch.alpha or clutch.beta else None
+        return cls(mass, k0, damp, params={"mu": clutch.mu}, dK={"mu": k1 - k0})
+
+    def replace(self, **values: Any) -> LinearModel:
+        """A copy with other parameter defaults (the kernel is shared)."""
+        new = object.__new__(LinearModel)
+        new.__dict__.update(self.__dict__)
+        new._defaults = self._point(values)
+        new.M_at(**new._defaults)
+        return new
+
+    # -- properties ----------------------------------------------------------------------
+    @property
+    def n(self) -> int:
+        """Number of degrees of freedom (and of reported roots)."""
+        return self._n
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(self._names)
+
+    @property
+    def defaults(self) -> dict[str, float]:
+        return dict(self._defaults)
+
+    @property
+    def damped(self) -> bool:
+        return self._damped
+
+    def _check_name(self, name: str, what: str = "parameter") -> None:
+        if name not in self._defaults:
+            raise InvalidParameterError(
+                f"unknown {what} {name!r}; valid names: {', '.join(self._names) or '(none)'}"
+            )
+
+    def _point(self, values: Mapping[str, Any]) -> dict[str, float]:
+        p = dict(self._defaults)
+        for name, v in values.items():
+            self._check_name(name)
+            p[name] = _number(name, v)
+        return p
+
+    def vector(self, **values: Any) -> Array:
+        """The kernel's flat parameter vector (defaults, some overridden)."""
+        p = self._point(values)
+        return np.array([p[x] for x in self._names], dtype=np.float64)
+
+    # -- matrices ------------------------------------------------------------------------
+    def _assemble(self, what: str, base: Array | None, p: Mapping[str, float]) -> Array:
+        out = np.zeros((self._n, self._n)) if base is None else base.copy()
+        for name, d in self._d[what].items():
+            out += p[name] * d
+        return out
+
+    def M_at(self, **values: Any) -> Array:
+        """``M(p)``, checked to be positive definite."""
+        m = self._assemble("dM", self._m, self._point(values))
+        try:
+            np.linalg.cholesky(m)
+        except np.linalg.LinAlgError:
+            raise InvalidParameterError(
+                f"M is not positive definite at {self._point(values)!r}"
+            ) from None
+        return m
+
+    def matrices(self, **values: Any) -> tuple[Array, Array, Array]:
+        """``(M, K, C)`` at the defaults with ``values`` overridden (``C`` zero if undamped)."""
+        p = self._point(values)
+        return (
+            self._assemble("dM", self._m, p),
+            self._assemble("dK", self._k, p),
+            self._assemble("dC", self._c, p),
+        )
+
+    # -- single points -------------------------------------------------------------------
+    def lam(self, **values: Any) -> np.ndarray:
+        """The ``n`` reported roots ``lambda = sigma + i 2 pi f_hz`` (NaN if not converged)."""
+        f, s, _ = self._kernel.roots(self.vector(**values))
+        out: np.ndarray = s + 2j * np.pi * f
+        return out
+
+    def eigen(self, **values: Any) -> pl.DataFrame:
+        """DataFrame ``mode, f_hz, sigma`` of the reported roots, ascending ``f_hz``."""
+        f, s, ok = self._kernel.roots(self.vector(**values))
+        if not ok:
+            raise ConvergenceError(f"eigen solve failed at {self._point(values)!r}")
+        return pl.DataFrame({"mode": np.arange(self._n, dtype=np.int64), "f_hz": f, "sigma": s})
+
+    def sigma_max(self, **values: Any) -> float:
+        return float(np.max(self.lam(**values).real))
+
+    def modes(self, **values: Any) -> tuple[pl.DataFrame, npt.NDArray[np.complex128]]:
+        """Roots with right eigenvectors: long frame ``mode, f_hz, sigma, dof, re, im`` and
+        complex shapes ``(n, n)`` (row ``k`` = mode ``k``, largest component real and 1);
+        ``(K + lambda C + lambda^2 M) v = 0``."""
+        f, s, re, im = self._kernel.modes(self.vector(**values))
+        n = self._n
+        frame = pl.DataFrame(
+            {
+                "mode": np.repeat(np.arange(n, dtype=np.int64), n),
+                "f_hz": np.repeat(f, n),
+                "sigma": np.repeat(s, n),
+                "dof": np.tile(np.arange(n, dtype=np.int64), n),
+                "re": re.ravel(),
+                "im": im.ravel(),
+            }
+        )
+        return frame, re + 1j * im
+
+    # -- many points ---------------------------------------------------------------------
+    def _arrays(self, axes: Mapping[str, Any]) -> dict[str, Array]:
+        out: dict[str, Array] = {}
+        for name, v in axes.items():
+            self._check_name(name, what="axis")
+            out[name] = _axis(name, v)
+        return out
+
+    def _run(self, arrays: dict[str, Array], grid: bool, n: int, summary: bool) -> pl.DataFrame:
+        if n * self._n * 40 > 1 << 34:
+            raise GridTooLargeError(f"{n:,} points x {self._n} modes is too large in memory")
+        kernel = self._kernel.sweep_grid if grid else self._kernel.evaluate_points
+        slots = [self._names.index(x) for x in arrays]
+        cols = kernel(self.vector(), slots, list(arrays.values()), 0, n, not summary)
+        return _frame(list(arrays), cols, summary, self._n)
+
+    def sweep(self, *, summary: bool = False, **axes: Any) -> pl.DataFrame:
+        """Roots over the cartesian grid of ``axes`` (last axis fastest); the frame of
+        :func:`eekrs.sweep` with ``n`` modes per point."""
+        arrays = self._arrays(axes)
+        return self._run(arrays, True, math.prod(v.size for v in arrays.values()), summary)
+
+    def evaluate(self, *, summary: bool = False, **columns: Any) -> pl.DataFrame:
+        """Roots at scattered points (equal-length columns), as :func:`eekrs.evaluate`."""
+        arrays = self._arrays(columns)
+        sizes = {v.size for v in arrays.values()}
+        if len(sizes) > 1:
+            raise InvalidParameterError(
+                "evaluate() needs equal-length columns, got "
+                + ", ".join(f"{k}: {v.size}" for k, v in arrays.items())
+            )
+        return self._run(arrays, False, sizes.pop() if sizes else 1, summary)
+
+    def critical(
+        self,
+        name: str,
+        bracket: tuple[float, float],
+        *,
+        n_scan: int = 64,
+        log: bool = False,
+        rtol: float = 1e-10,
+        **fixed: Any,
+    ) -> float:
+        """The first value of ``name`` in ``bracket`` at which the model turns unstable,
+        as :func:`eekrs.critical` (``fixed`` overrides other parameters first)."""
+        self._check_name(name)
+        point = self.replace(**fixed) if fixed else self
+        vec = point.vector()
+        slot = self._names.index(name)
+
+        def lam_at(x: float) -> np.ndarray:
+            v = vec.copy()
+            v[slot] = x
+            f, s, _ = self._kernel.roots(v)
+            out: np.ndarray = s + 2j * np.pi * f
+            return out
+
+        return critical_of(
+            lam_at, name, bracket, damped=self._damped, n_scan=n_scan, log=log, rtol=rtol
+        )
+
+    def __repr__(self) -> str:
+        kind = "damped" if self._damped else "undamped"
+        return f"LinearModel(n={self._n}, {kind}, params={self._defaults!r})"

@@ -1,0 +1,544 @@
+//! General linear models `M(p) X'' + C(p) X' + K(p) X = 0` of any size `n`, with matrices
+//! affine in named parameters: `K(p) = K0 + sum_i p_i dK_i` (same for `M` and `C`).
+//!
+//! `M(p)` must be symmetric positive definite; with its Cholesky factor `M = L L^T` the
+//! problem is solved in the coordinates `q = L^T X`, a similarity transform that keeps the
+//! eigenvalues of `M^-1 K` and is exact for a diagonal `M` (where it is the clutch's
+//! `M^-1/2 K M^-1/2`):
+//! - undamped (no `C`, no `dC`): eigenvalues `nu` of `Kt = L^-1 K L^-T` and the reported roots
+//!   `lambda = sqrt(-nu)` of [`super::roots::report_undamped`];
+//! - damped: roots of the `2n` first-order matrix `[[0, I], [-Kt, -Ct]]`,
+//!   `Ct = L^-1 C L^-T`, reported by [`super::roots::report_first_order`].
+//!
+//! Unstable means `Re(lambda) > 0` (beyond `STABILITY_RTOL * |lambda|`). A point where `M(p)`
+//! is not positive definite, an entry is not finite, or the QR iteration fails is reported as
+//! not converged. Eigenvalues use the fixed-size solver for `2, 4, 6, 8, 12, 24` and the dynamic
+//! one otherwise; [`LinearModel::modes`] uses faer after a dynamic power-of-two balancing.
+
+use std::cell::RefCell;
+
+use faer::{c64, Mat};
+
+use super::eig::balance::{balance_core, DynMat};
+use super::eig::hqr::{eigvals, eigvals_dyn};
+use super::eig::NoConvergence;
+use super::error::{KernelError, Result};
+use super::roots::{report_first_order, report_undamped, root_from_nu};
+use super::sweep::Model;
+
+const TWO_PI: f64 = 2.0 * std::f64::consts::PI;
+
+/// One matrix of the model: the constant part and, per parameter, an optional derivative.
+#[derive(Debug, Clone)]
+struct Affine {
+    base: Vec<f64>,
+    d: Vec<Option<Vec<f64>>>,
+}
+
+impl Affine {
+    fn assemble(&self, p: &[f64], out: &mut [f64]) {
+        out.copy_from_slice(&self.base);
+        for (dk, &x) in self.d.iter().zip(p) {
+            if let Some(dk) = dk {
+                if x != 0.0 {
+                    for (o, &v) in out.iter_mut().zip(dk) {
+                        *o += x * v;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// A general linear model (row-major `n x n` matrices).
+#[derive(Debug, Clone)]
+pub struct LinearModel {
+    n: usize,
+    m: Affine,
+    k: Affine,
+    c: Option<Affine>,
+}
+
+/// A reported root with its right eigenvector in physical coordinates, scaled so that its
+/// largest-modulus component is real and equal to 1.
+#[derive(Debug, Clone)]
+pub struct LinearMode {
+    pub f_hz: f64,
+    pub sigma: f64,
+    pub shape: Vec<c64>,
+}
+
+fn check_len(what: &str, v: &[f64], nn: usize) -> Result<()> {
+    if v.len() != nn {
+        return Err(KernelError::Shape(format!(
+            "{what} has {} entries, expected {nn}",
+            v.len()
+        )));
+    }
+    Ok(())
+}
+
+fn affine(
+    what: &str,
+    base: Vec<f64>,
+    d: Vec<Option<Vec<f64>>>,
+    nn: usize,
+    np: usize,
+) -> Result<Affine> {
+    check_len(what, &base, nn)?;
+    if d.len() != np {
+        return Err(KernelError::Shape(format!(
+            "d{what} has {} entries, expected one per parameter ({np})",
+            d.len()
+        )));
+    }
+    for (i, x) in d.iter().enumerate() {
+        if let Some(x) = x {
+            check_len(&format!("d{what}[{i}]"), x, nn)?;
+        }
+    }
+    Ok(Affine { base, d })
+}
+
+/// Cholesky `M = L L^T` in place (lower triangle of `a` becomes `L`); `false` unless `M` is
+/// positive definite with finite entries.
+fn cholesky(a: &mut [f64], n: usize) -> bool {
+    for j in 0..n {
+        let mut d = a[j * n + j];
+        for k in 0..j {
+            d -= a[j * n + k] * a[j * n + k];
+        }
+        if !(d > 0.0 && d.is_finite()) {
+            return false;
+        }
+        let d = d.sqrt();
+        a[j * n + j] = d;
+        for i in j + 1..n {
+            let mut s = a[i * n + j];
+            for k in 0..j {
+                s -= a[i * n + k] * a[j * n + k];
+            }
+            a[i * n + j] = s / d;
+        }
+    }
+    true
+}
+
+/// `a <- L^-1 a L^-T` for the lower-triangular `l` (row-major, `n x n`).
+fn congruence(l: &[f64], a: &mut [f64], n: usize) {
+    // columns: a <- L^-1 a
+    for j in 0..n {
+        for i in 0..n {
+            let mut s = a[i * n + j];
+            for k in 0..i {
+                s -= l[i * n + k] * a[k * n + j];
+            }
+            a[i * n + j] = s / l[i * n + i];
+        }
+    }
+    // rows: a <- a L^-T, i.e. L a_r^T = a_r^T for each row r
+    for r in 0..n {
+        for i in 0..n {
+            let mut s = a[r * n + i];
+            for k in 0..i {
+                s -= l[i * n + k] * a[r * n + k];
+            }
+            a[r * n + i] = s / l[i * n + i];
+        }
+    }
+}
+
+fn eig_fixed<const N: usize>(a: &[f64], re: &mut [f64], im: &mut [f64]) -> bool {
+    let mut m = [[0.0; N]; N];
+    for (i, row) in m.iter_mut().enumerate() {
+        row.copy_from_slice(&a[i * N..(i + 1) * N]);
+    }
+    let (mut r, mut c) = ([0.0; N], [0.0; N]);
+    if eigvals(&mut m, &mut r, &mut c).is_err() {
+        return false;
+    }
+    re[..N].copy_from_slice(&r);
+    im[..N].copy_from_slice(&c);
+    true
+}
+
+/// Eigenvalues of the row-major `d x d` matrix `a` (destroyed), fixed-size paths first.
+fn eig_any(a: &mut [f64], d: usize, re: &mut [f64], im: &mut [f64]) -> bool {
+    match d {
+        2 => eig_fixed::<2>(a, re, im),
+        4 => eig_fixed::<4>(a, re, im),
+        6 => eig_fixed::<6>(a, re, im),
+        8 => eig_fixed::<8>(a, re, im),
+        12 => eig_fixed::<12>(a, re, im),
+        24 => eig_fixed::<24>(a, re, im),
+        _ => eigvals_dyn(a, d, re, im).is_ok(),
+    }
+}
+
+thread_local! {
+    static SCRATCH: RefCell<Vec<f64>> = const { RefCell::new(Vec::new()) };
+}
+
+impl LinearModel {
+    /// `m`, `k`, `c`: row-major `n*n`; `dm`, `dk`, `dc`: one optional matrix per parameter.
+    pub fn new(
+        n: usize,
+        m: Vec<f64>,
+        k: Vec<f64>,
+        c: Option<Vec<f64>>,
+        dm: Vec<Option<Vec<f64>>>,
+        dk: Vec<Option<Vec<f64>>>,
+        dc: Vec<Option<Vec<f64>>>,
+    ) -> Result<Self> {
+        if n == 0 {
+            return Err(KernelError::Shape("a model needs n >= 1".into()));
+        }
+        let nn = n
+            .checked_mul(n)
+            .filter(|nn| nn.checked_mul(4).is_some())
+            .ok_or_else(|| KernelError::TooLarge(format!("n = {n}")))?;
+        let np = dk.len();
+        let m = affine("M", m, dm, nn, np)?;
+        let k = affine("K", k, dk, nn, np)?;
+        let damped = c.is_some() || dc.iter().any(Option::is_some);
+        let c = if damped {
+            Some(affine("C", c.unwrap_or_else(|| vec![0.0; nn]), dc, nn, np)?)
+        } else {
+            if dc.len() != np {
+                return Err(KernelError::Shape(
+                    "dC needs one entry per parameter".into(),
+                ));
+            }
+            None
+        };
+        Ok(LinearModel { n, m, k, c })
+    }
+
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    pub fn is_damped(&self) -> bool {
+        self.c.is_some()
+    }
+
+    /// The dimension of the eigenproblem: `n`, or `2n` when damped.
+    fn dim(&self) -> usize {
+        if self.is_damped() {
+            2 * self.n
+        } else {
+            self.n
+        }
+    }
+
+    /// `(M, K, C)` at `p` (row-major; `C` zero when undamped).
+    pub fn matrices(&self, p: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let nn = self.n * self.n;
+        let (mut m, mut k, mut c) = (vec![0.0; nn], vec![0.0; nn], vec![0.0; nn]);
+        self.m.assemble(p, &mut m);
+        self.k.assemble(p, &mut k);
+        if let Some(ca) = &self.c {
+            ca.assemble(p, &mut c);
+        }
+        (m, k, c)
+    }
+
+    /// The eigenproblem matrix (`Kt`, or the first-order matrix) at `p` into `a`
+    /// (length `dim^2`), with `L` in `l` (length `n^2`); `false` if `M(p)` is not SPD or an
+    /// entry is not finite.
+    fn system(&self, p: &[f64], l: &mut [f64], a: &mut [f64], tmp: &mut [f64]) -> bool {
+        let n = self.n;
+        if p.len() != self.k.d.len() {
+            return false;
+        }
+        self.m.assemble(p, l);
+        if !cholesky(l, n) {
+            return false;
+        }
+        match &self.c {
+            None => {
+                self.k.assemble(p, a);
+                congruence(l, a, n);
+            }
+            Some(ca) => {
+                let d = 2 * n;
+                a.fill(0.0);
+                self.k.assemble(p, tmp);
+                congruence(l, tmp, n);
+                for i in 0..n {
+                    a[i * d + n + i] = 1.0;
+                    for j in 0..n {
+                        a[(n + i) * d + j] = -tmp[i * n + j];
+                    }
+                }
+                ca.assemble(p, tmp);
+                congruence(l, tmp, n);
+                for i in 0..n {
+                    for j in 0..n {
+                        a[(n + i) * d + n + j] = -tmp[i * n + j];
+                    }
+                }
+            }
+        }
+        a.iter().all(|x| x.is_finite())
+    }
+
+    fn roots_in(&self, p: &[f64], buf: &mut Vec<f64>, f_hz: &mut [f64], sigma: &mut [f64]) -> bool {
+        let (n, d) = (self.n, self.dim());
+        let need = 2 * n * n + d * d + 2 * d;
+        if buf.len() < need {
+            buf.resize(need, 0.0);
+        }
+        let (l, rest) = buf.split_at_mut(n * n);
+        let (tmp, rest) = rest.split_at_mut(n * n);
+        let (a, rest) = rest.split_at_mut(d * d);
+        let (re, rest) = rest.split_at_mut(d);
+        let im = &mut rest[..d];
+        if !self.system(p, l, a, tmp) || !eig_any(a, d, re, im) {
+            return false;
+        }
+        if self.is_damped() {
+            report_first_order(re, im, f_hz, sigma);
+        } else {
+            report_undamped(re, im, f_hz, sigma);
+        }
+        f_hz.iter().chain(sigma.iter()).all(|x| x.is_finite())
+    }
+
+    /// The `n` reported modes at `p`, ascending `f_hz` (ties by `sigma`), with shapes.
+    /// The eigenvectors come from faer on the dynamically balanced matrix (any `n`).
+    pub fn modes(&self, p: &[f64]) -> std::result::Result<Vec<LinearMode>, NoConvergence> {
+        let (n, d) = (self.n, self.dim());
+        let (mut l, mut tmp, mut a) = (vec![0.0; n * n], vec![0.0; n * n], vec![0.0; d * d]);
+        if !self.system(p, &mut l, &mut a, &mut tmp) {
+            return Err(NoConvergence);
+        }
+        let mut scale = vec![1.0; d];
+        balance_core(&mut DynMat { a: &mut a, n: d }, Some(&mut scale));
+        let e = Mat::<f64>::from_fn(d, d, |i, j| a[i * d + j])
+            .eigen()
+            .map_err(|_| NoConvergence)?;
+        let s = e.S().column_vector();
+        let u = e.U();
+        // (lambda, q) with q the top n components in the L^T X coordinates
+        let mut cand: Vec<(f64, f64, Vec<c64>)> = (0..d)
+            .map(|k| {
+                let q: Vec<c64> = (0..n).map(|i| u[(i, k)] * scale[i]).collect();
+                let (sg, om) = if self.is_damped() {
+                    (s[k].re, s[k].im)
+                } else {
+                    root_from_nu(s[k].re, s[k].im)
+                };
+                (sg, om, q)
+            })
+            .collect();
+        if self.is_damped() {
+            cand.retain(|c| c.1 >= 0.0);
+            cand.sort_by(|a, b| (b.1 > 0.0).cmp(&(a.1 > 0.0)).then(b.0.total_cmp(&a.0)));
+            cand.truncate(n);
+            if cand.len() < n {
+                return Err(NoConvergence);
+            }
+        }
+        let mut out = Vec::with_capacity(n);
+        for (sg, om, q) in cand {
+            // X = L^-T q: back substitution with L^T
+            let mut x = q;
+            for i in (0..n).rev() {
+                let mut acc = x[i];
+                for k in i + 1..n {
+                    acc -= x[k] * l[k * n + i];
+                }
+                x[i] = acc / l[i * n + i];
+            }
+            let piv = (0..n)
+                .max_by(|&a, &b| x[a].norm().total_cmp(&x[b].norm()))
+                .unwrap_or(0);
+            let pv = x[piv];
+            let nrm = pv.norm();
+            if nrm.is_nan() || nrm == 0.0 || !sg.is_finite() || !om.is_finite() {
+                return Err(NoConvergence);
+            }
+            for v in x.iter_mut() {
+                *v /= pv;
+            }
+            x[piv] = c64::new(1.0, 0.0);
+            out.push(LinearMode {
+                f_hz: om.max(0.0) / TWO_PI,
+                sigma: sg,
+                shape: x,
+            });
+        }
+        out.sort_by(|a, b| a.f_hz.total_cmp(&b.f_hz).then(a.sigma.total_cmp(&b.sigma)));
+        Ok(out)
+    }
+}
+
+impl Model for LinearModel {
+    fn n_params(&self) -> usize {
+        self.k.d.len()
+    }
+    fn n_modes(&self) -> usize {
+        self.n
+    }
+    fn roots(&self, p: &[f64], f_hz: &mut [f64], sigma: &mut [f64]) -> bool {
+        SCRATCH.with(|cell| match cell.try_borrow_mut() {
+            Ok(mut buf) => self.roots_in(p, &mut buf, f_hz, sigma),
+            Err(_) => self.roots_in(p, &mut Vec::new(), f_hz, sigma),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::clutch::{matrices, tests::sample};
+    use crate::kernel::params::ClutchParams;
+    use crate::kernel::solve::clutch_roots;
+
+    fn two_dof(mu0: f64, c: Option<[f64; 2]>) -> LinearModel {
+        // K = [[k1, mu kc], [-mu kc, k2]], M = I, parameter mu
+        let (k1, k2, kc) = (4.0, 1.0, 1.0);
+        LinearModel::new(
+            2,
+            vec![1.0, 0.0, 0.0, 1.0],
+            vec![k1, mu0 * kc, -mu0 * kc, k2],
+            c.map(|c| vec![c[0], 0.0, 0.0, c[1]]),
+            vec![None],
+            vec![Some(vec![0.0, kc, -kc, 0.0])],
+            vec![None],
+        )
+        .unwrap()
+    }
+
+    fn roots(m: &LinearModel, p: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let (mut f, mut s) = (vec![0.0; m.n()], vec![0.0; m.n()]);
+        assert!(m.roots(p, &mut f, &mut s));
+        (f, s)
+    }
+
+    #[test]
+    fn two_dof_flutter_threshold() {
+        let m = two_dof(0.0, None);
+        // mu_crit = |k1 - k2| / (2 kc) = 1.5
+        let (_, s) = roots(&m, &[1.49]);
+        assert!(s.iter().all(|x| x.abs() < 1e-12));
+        let (_, s) = roots(&m, &[1.51]);
+        assert!(s.iter().any(|&x| x > 1e-3));
+    }
+
+    #[test]
+    fn equal_damping_shifts_real_parts() {
+        let m = two_dof(0.0, Some([0.2, 0.2]));
+        let (_, s) = roots(&m, &[0.5]);
+        for x in s {
+            assert!((x + 0.1).abs() < 1e-12, "{x}");
+        }
+    }
+
+    #[test]
+    fn clutch_as_linear_model_matches() {
+        let p = ClutchParams {
+            mu: 0.35,
+            ..sample()
+        };
+        let (m0, k0) = matrices(&ClutchParams { mu: 0.0, ..p });
+        let (_, k1) = matrices(&ClutchParams { mu: 1.0, ..p });
+        let flat = |a: &crate::kernel::clutch::Mat6| -> Vec<f64> {
+            (0..6)
+                .flat_map(|i| (0..6).map(move |j| a[(i, j)]))
+                .collect()
+        };
+        let dk: Vec<f64> = flat(&k1)
+            .iter()
+            .zip(flat(&k0))
+            .map(|(a, b)| a - b)
+            .collect();
+        let lm = LinearModel::new(
+            6,
+            flat(&m0),
+            flat(&k0),
+            None,
+            vec![None],
+            vec![Some(dk)],
+            vec![None],
+        )
+        .unwrap();
+        let (f, s) = roots(&lm, &[0.35]);
+        let (mut f2, mut s2) = ([0.0; 6], [0.0; 6]);
+        clutch_roots(&p, &mut f2, &mut s2).unwrap();
+        let scale = f2[5] * TWO_PI;
+        for k in 0..6 {
+            assert!((f[k] - f2[k]).abs() * TWO_PI < 1e-12 * scale);
+            assert!((s[k] - s2[k]).abs() < 1e-12 * scale);
+        }
+        let modes = lm.modes(&[0.35]).unwrap();
+        for (k, md) in modes.iter().enumerate() {
+            assert!((md.f_hz - f[k]).abs() * TWO_PI < 1e-8 * scale);
+        }
+    }
+
+    #[test]
+    fn dynamic_size_and_residuals() {
+        // n = 5 chain, undamped and damped: residual of (K + lambda C + lambda^2 M) v
+        let n = 5;
+        let mut m = vec![0.0; n * n];
+        let mut k = vec![0.0; n * n];
+        let mut c = vec![0.0; n * n];
+        for i in 0..n {
+            m[i * n + i] = 1.0 + i as f64;
+            k[i * n + i] = 2.0;
+            c[i * n + i] = 0.01;
+            if i + 1 < n {
+                k[i * n + i + 1] = -1.0 + 0.3;
+                k[(i + 1) * n + i] = -1.0 - 0.3;
+                m[i * n + i + 1] = 0.1;
+                m[(i + 1) * n + i] = 0.1;
+            }
+        }
+        for damped in [false, true] {
+            let lm = LinearModel::new(
+                n,
+                m.clone(),
+                k.clone(),
+                damped.then(|| c.clone()),
+                vec![],
+                vec![],
+                vec![],
+            )
+            .unwrap();
+            let (f, s) = roots(&lm, &[]);
+            let modes = lm.modes(&[]).unwrap();
+            for (j, md) in modes.iter().enumerate() {
+                let lam = c64::new(md.sigma, md.f_hz * TWO_PI);
+                assert!((lam.re - s[j]).abs() < 1e-10 && (md.f_hz - f[j]).abs() < 1e-10);
+                for i in 0..n {
+                    let mut r = c64::new(0.0, 0.0);
+                    for q in 0..n {
+                        let cc = if damped { c[i * n + q] } else { 0.0 };
+                        r += (lam * lam * m[i * n + q] + lam * cc + k[i * n + q]) * md.shape[q];
+                    }
+                    assert!(r.norm() < 1e-10, "residual {}", r.norm());
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn indefinite_mass_is_not_converged() {
+        let lm = LinearModel::new(
+            2,
+            vec![1.0, 0.0, 0.0, 1.0],
+            vec![1.0, 0.0, 0.0, 2.0],
+            None,
+            vec![Some(vec![0.0, 0.0, 0.0, 1.0])],
+            vec![None],
+            vec![None],
+        )
+        .unwrap();
+        let (mut f, mut s) = ([0.0; 2], [0.0; 2]);
+        assert!(!lm.roots(&[-2.0], &mut f, &mut s));
+        assert!(!lm.roots(&[f64::NAN], &mut f, &mut s));
+        assert!(lm.roots(&[0.5], &mut f, &mut s));
+    }
+}
