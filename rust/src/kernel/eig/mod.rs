@@ -8,6 +8,7 @@
 //!   needed because unbalanced Schur loses digits when rows differ by many decades.
 
 pub mod balance;
+pub mod batch;
 pub mod hqr;
 pub mod vectors;
 

@@ -1,0 +1,1067 @@
+//! Eigenvalues of `L` independent small real nonsymmetric matrices at once.
+//!
+//! Same algorithm as [`super::hqr::eigvals`] (non-finite check, Parlett-Reinsch
+//! balancing, power-of-two range scaling, Householder Hessenberg, Francis
+//! double-shift QR with the Ahues-Tisseur deflation test, exceptional shifts and
+//! `dlanv2` 2x2 blocks), but the QR phase runs on all `L` matrices together in
+//! structure-of-arrays layout `h[i][j][lane]`, so that the serial dependency chains
+//! of the `L` bulge chases (one square root and one division per reflector)
+//! interleave and the row/column updates vectorise across lanes.
+//!
+//! Lane-wise deflation: every lane keeps its own active window `l..=i`, sweep
+//! budget and exceptional-shift counter. A batched sweep runs the union of the
+//! windows; at step `k` a lane whose window does not contain `k` applies the
+//! identity (its reflector vector is multiplied by 0, so its entries are not
+//! changed at all), and a lane at its last step uses a 2x2 reflector (third
+//! component 0). Lane predicates are f64 compares and selects, so the per-step
+//! set-up vectorises too; deflation tests run vectorised over all subdiagonals
+//! and lanes (bit masks), shifts and first columns are vectorised with rare paths
+//! (over/underflow guards) taken only when some lane needs them; the remaining
+//! per-lane scalar work is the deflation bookkeeping and `dlanv2`. Balancing and
+//! the Hessenberg reduction also run in SoA form (per lane the same decisions and
+//! arithmetic as the scalar path).
+//!
+//! Differences to the scalar path: the bulge always starts at the top of the
+//! active window (no search for two small consecutive subdiagonals), the next
+//! bulge is read back from the matrix (no closed form), updates are restricted to
+//! the union of the lanes' windows, and the AVX2 path fuses multiply-adds (FMA);
+//! eigenvalues therefore agree with [`super::hqr::eigvals`] to rounding, not bit
+//! for bit. A lane's result never depends on the other lanes' contents.
+//!
+//! Lanes are independent: a NaN/inf, all-zero or non-convergent lane only sets its
+//! own `ok[lane] = false` and never affects the others.
+
+// Same constants as `super::balance` (LAPACK dgebal safe-range guards).
+const MAX_SWEEPS: usize = super::balance::MAX_SWEEPS;
+const FACTOR: f64 = 0.95;
+const SFMIN1: f64 = f64::MIN_POSITIVE / f64::EPSILON;
+const SFMIN2: f64 = SFMIN1 * 2.0;
+const SFMAX2: f64 = 1.0 / SFMIN2;
+
+const SWEEPS_PER_N: usize = 30;
+const ULP: f64 = f64::EPSILON;
+const V_LO: f64 = f64::from_bits((1023u64 - 500) << 52); // 2^-500
+const V_HI: f64 = f64::from_bits((1023u64 + 500) << 52); // 2^500
+const SS_LO: f64 = f64::from_bits((1023u64 - 960) << 52); // 2^-960
+const SS_HI: f64 = f64::from_bits((1023u64 + 960) << 52); // 2^960
+const BIG: f64 = f64::from_bits((1023u64 + 300) << 52); // 2^300
+const SMALL: f64 = f64::from_bits((1023u64 - 300) << 52); // 2^-300
+
+/// Eigenvalues of `L` general real `N x N` matrices (row-major `a[lane][i][j]`);
+/// destroys `a`.
+///
+/// For every lane, on success `ok[lane] = true` and `re[lane]`, `im[lane]` hold the
+/// `N` eigenvalues (complex ones as exact conjugate pairs in adjacent slots, order
+/// unspecified), with the accuracy of [`super::hqr::eigvals`]. `ok[lane] = false`
+/// (and `re`/`im` of that lane unspecified) if the lane's input has a NaN/inf entry
+/// or its QR iteration exceeds `30*N` sweeps. Never panics, never allocates.
+///
+/// `L = 8` is the fastest choice for `N = 6` and `N = 12` on the AVX2 machines
+/// measured (`cargo bench --bench eig_batch`); `L = 16` is slower again. On x86-64
+/// an AVX2+FMA code path is selected at run time (cached CPUID check), otherwise a
+/// portable path (plain arrays, auto-vectorised for the baseline target) runs.
+/// `L = 1` works but is slower than the scalar solver.
+pub fn eigvals_batch<const N: usize, const L: usize>(
+    a: &mut [[[f64; N]; N]; L],
+    re: &mut [[f64; N]; L],
+    im: &mut [[f64; N]; L],
+    ok: &mut [bool; L],
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: the CPU supports AVX2 and FMA (checked just above).
+            unsafe { batch_avx2::<N, L>(a, re, im, ok) };
+            return;
+        }
+    }
+    batch_core::<N, L, false>(a, re, im, ok);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn batch_avx2<const N: usize, const L: usize>(
+    a: &mut [[[f64; N]; N]; L],
+    re: &mut [[f64; N]; L],
+    im: &mut [[f64; N]; L],
+    ok: &mut [bool; L],
+) {
+    batch_core::<N, L, true>(a, re, im, ok);
+}
+
+/// `a * b + c`, fused when `FMA` (only instantiated where the target has FMA).
+#[inline(always)]
+fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
+    if FMA {
+        a.mul_add(b, c)
+    } else {
+        a * b + c
+    }
+}
+
+/// [`eigvals_batch`] without run-time feature dispatch: always the portable code
+/// (no FMA), so results are bit-identical on every x86-64 CPU (tests, benchmarks,
+/// reproducibility).
+pub fn eigvals_batch_portable<const N: usize, const L: usize>(
+    a: &mut [[[f64; N]; N]; L],
+    re: &mut [[f64; N]; L],
+    im: &mut [[f64; N]; L],
+    ok: &mut [bool; L],
+) {
+    batch_core::<N, L, false>(a, re, im, ok);
+}
+
+#[inline]
+fn pow2(k: i32) -> f64 {
+    f64::from_bits(((1023 + k) as u64) << 52)
+}
+
+#[inline(always)]
+fn max_abs<const N: usize>(a: &[[f64; N]; N]) -> Option<f64> {
+    let mut m = 0.0f64;
+    let mut ok = true;
+    for row in a {
+        for x in row {
+            let v = x.abs();
+            ok &= v <= f64::MAX;
+            m = m.max(v);
+        }
+    }
+    if ok {
+        Some(m)
+    } else {
+        None
+    }
+}
+
+#[inline(always)]
+fn scale_all<const N: usize>(a: &mut [[f64; N]; N], s: f64) {
+    for row in a.iter_mut() {
+        for x in row.iter_mut() {
+            *x *= s;
+        }
+    }
+}
+
+#[inline]
+fn range_factor(amax: f64) -> f64 {
+    if amax > BIG {
+        let e = ((amax.to_bits() >> 52) & 0x7ff) as i32 - 1023;
+        pow2(300 - e)
+    } else if amax < SMALL && amax > 0.0 {
+        let e = if amax < f64::MIN_POSITIVE {
+            -1023
+        } else {
+            ((amax.to_bits() >> 52) & 0x7ff) as i32 - 1023
+        };
+        pow2(-300 - e)
+    } else {
+        1.0
+    }
+}
+
+/// Parlett-Reinsch balancing of all lanes at once (SoA): per lane exactly the
+/// decisions and arithmetic of `super::balance::balance_core(a, None)`. The while loops that find
+/// each scale factor run as long as some lane still moves its factor (masked);
+/// sweeps repeat while some lane changed (a lane that did not change is a fixed
+/// point, so further sweeps leave it untouched), at most `MAX_SWEEPS` times.
+#[inline(always)]
+fn balance_soa<const N: usize, const L: usize>(h: &mut Soa<N, L>) {
+    if N < 2 {
+        return;
+    }
+    for _ in 0..MAX_SWEEPS {
+        let mut changed = false;
+        for i in 0..N {
+            let mut c = [0.0f64; L];
+            let mut r = [0.0f64; L];
+            let mut ca = [0.0f64; L];
+            let mut ra = [0.0f64; L];
+            for j in 0..N {
+                for p in 0..L {
+                    let cj = h[j][i][p].abs();
+                    let rj = h[i][j][p].abs();
+                    ca[p] = ca[p].max(cj);
+                    ra[p] = ra[p].max(rj);
+                    if j != i {
+                        c[p] += cj;
+                        r[p] += rj;
+                    }
+                }
+            }
+            let mut live = [false; L];
+            let mut s = [0.0f64; L];
+            let mut f = [1.0f64; L];
+            let mut g = [0.0f64; L];
+            let mut any = false;
+            for p in 0..L {
+                live[p] = c[p] > 0.0 && r[p] > 0.0;
+                s[p] = c[p] + r[p];
+                g[p] = r[p] * 0.5;
+                any |= live[p];
+            }
+            if !any {
+                continue;
+            }
+            loop {
+                let mut go = [false; L];
+                let mut more = false;
+                for p in 0..L {
+                    go[p] = live[p]
+                        && c[p] < g[p]
+                        && f[p] < SFMAX2
+                        && c[p] < SFMAX2
+                        && ca[p] < SFMAX2
+                        && r[p] > SFMIN2
+                        && g[p] > SFMIN2
+                        && ra[p] > SFMIN2;
+                    more |= go[p];
+                }
+                if !more {
+                    break;
+                }
+                for p in 0..L {
+                    let (up, dn) = if go[p] { (2.0, 0.5) } else { (1.0, 1.0) };
+                    f[p] *= up;
+                    c[p] *= up;
+                    ca[p] *= up;
+                    r[p] *= dn;
+                    g[p] *= dn;
+                    ra[p] *= dn;
+                }
+            }
+            for p in 0..L {
+                g[p] = c[p] * 0.5;
+            }
+            loop {
+                let mut go = [false; L];
+                let mut more = false;
+                for p in 0..L {
+                    go[p] = live[p]
+                        && g[p] >= r[p]
+                        && r[p] < SFMAX2
+                        && ra[p] < SFMAX2
+                        && f[p] > SFMIN2
+                        && c[p] > SFMIN2
+                        && g[p] > SFMIN2
+                        && ca[p] > SFMIN2;
+                    more |= go[p];
+                }
+                if !more {
+                    break;
+                }
+                for p in 0..L {
+                    let (up, dn) = if go[p] { (2.0, 0.5) } else { (1.0, 1.0) };
+                    f[p] *= dn;
+                    c[p] *= dn;
+                    g[p] *= dn;
+                    ca[p] *= dn;
+                    r[p] *= up;
+                    ra[p] *= up;
+                }
+            }
+            let mut fi = [1.0f64; L];
+            let mut chg = false;
+            for p in 0..L {
+                let apply = live[p] && c[p] + r[p] < FACTOR * s[p];
+                if !apply {
+                    f[p] = 1.0;
+                }
+                chg |= apply;
+                fi[p] = 1.0 / f[p];
+            }
+            if !chg {
+                continue;
+            }
+            changed = true;
+            for j in 0..N {
+                for p in 0..L {
+                    h[i][j][p] *= fi[p];
+                }
+            }
+            for j in 0..N {
+                for p in 0..L {
+                    h[j][i][p] *= f[p];
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+}
+
+/// Householder Hessenberg reduction of all lanes at once (SoA); the arithmetic of
+/// each lane is that of [`hessenberg`]. A lane whose column is already reduced
+/// (including all-zero lanes) applies the identity.
+#[inline(always)]
+fn hessenberg_soa<const N: usize, const L: usize, const FMA: bool>(h: &mut Soa<N, L>) {
+    if N < 3 {
+        return;
+    }
+    let mut vv = [[0.0f64; L]; N];
+    for m in 1..N - 1 {
+        let col = m - 1;
+        let mut scale = [0.0f64; L];
+        let mut tail = [0.0f64; L];
+        for i in m..N {
+            for p in 0..L {
+                scale[p] += h[i][col][p].abs();
+            }
+        }
+        for i in m + 1..N {
+            for p in 0..L {
+                tail[p] += h[i][col][p].abs();
+            }
+        }
+        let mut hh = [0.0f64; L];
+        let mut w = [0.0f64; L];
+        for p in 0..L {
+            w[p] = if tail[p] > 0.0 { 1.0 } else { 0.0 };
+            if tail[p] > 0.0 {
+            } else {
+                scale[p] = 1.0;
+            }
+        }
+        let mut inv = [0.0f64; L];
+        for p in 0..L {
+            inv[p] = 1.0 / scale[p];
+        }
+        for i in m..N {
+            for p in 0..L {
+                let v = h[i][col][p] * inv[p] * w[p];
+                vv[i][p] = v;
+                hh[p] += v * v;
+            }
+        }
+        let mut g = [0.0f64; L];
+        let mut hinv = [0.0f64; L];
+        for p in 0..L {
+            let um = vv[m][p];
+            g[p] = -hh[p].sqrt().copysign(um);
+            let hp = hh[p] - um * g[p];
+            vv[m][p] = um - g[p];
+            hinv[p] = if tail[p] > 0.0 { 1.0 / hp } else { 0.0 };
+        }
+        for j in m..N {
+            let mut f = [0.0f64; L];
+            for i in m..N {
+                for p in 0..L {
+                    f[p] = madd::<FMA>(vv[i][p], h[i][j][p], f[p]);
+                }
+            }
+            for i in m..N {
+                for p in 0..L {
+                    h[i][j][p] = madd::<FMA>(-(f[p] * hinv[p]), vv[i][p], h[i][j][p]);
+                }
+            }
+        }
+        for i in 0..N {
+            let mut f = [0.0f64; L];
+            for j in m..N {
+                for p in 0..L {
+                    f[p] = madd::<FMA>(vv[j][p], h[i][j][p], f[p]);
+                }
+            }
+            for j in m..N {
+                for p in 0..L {
+                    h[i][j][p] = madd::<FMA>(-(f[p] * hinv[p]), vv[j][p], h[i][j][p]);
+                }
+            }
+        }
+        for p in 0..L {
+            if tail[p] > 0.0 {
+                h[m][col][p] = scale[p] * g[p];
+            }
+        }
+        for i in m + 1..N {
+            for p in 0..L {
+                if tail[p] > 0.0 {
+                    h[i][col][p] = 0.0;
+                }
+            }
+        }
+    }
+}
+
+/// `dlanv2` eigenvalues of `[a b; c d]` (identical to the scalar path).
+#[inline(always)]
+fn lanv2(mut a: f64, mut b: f64, mut c: f64, mut d: f64) -> (f64, f64, f64, f64) {
+    const MULTPL: f64 = 4.0;
+    if c == 0.0 {
+    } else if b == 0.0 {
+        std::mem::swap(&mut a, &mut d);
+        b = -c;
+        c = 0.0;
+    } else if a - d == 0.0 && (b < 0.0) != (c < 0.0) {
+    } else {
+        let temp = a - d;
+        let p = 0.5 * temp;
+        let bcmax = b.abs().max(c.abs());
+        let sgn = if (b < 0.0) != (c < 0.0) { -1.0 } else { 1.0 };
+        let bcmis = b.abs().min(c.abs()) * sgn;
+        let scale = p.abs().max(bcmax);
+        let z = (p / scale) * p + (bcmax / scale) * bcmis;
+        if z >= MULTPL * ULP {
+            let z = p + (scale.sqrt() * z.sqrt()).copysign(p);
+            a = d + z;
+            d -= (bcmax / z) * bcmis;
+            c = 0.0;
+        } else {
+            let sigma = b + c;
+            let big = sigma.abs().max(temp.abs());
+            let tau = if big > SMALL && big < BIG {
+                (sigma * sigma + temp * temp).sqrt()
+            } else {
+                sigma.hypot(temp)
+            };
+            let cs = (0.5 * (1.0 + sigma.abs() / tau)).sqrt();
+            let sn = -(p / (tau * cs)) * if sigma < 0.0 { -1.0 } else { 1.0 };
+            let aa = a * cs + b * sn;
+            let bb = -a * sn + b * cs;
+            let cc = c * cs + d * sn;
+            let dd = -c * sn + d * cs;
+            b = bb * cs + dd * sn;
+            c = -aa * sn + cc * cs;
+            let temp = 0.5 * ((aa * cs + cc * sn) + (-bb * sn + dd * cs));
+            a = temp;
+            d = temp;
+            if c != 0.0 {
+                if b != 0.0 {
+                    if (b < 0.0) == (c < 0.0) {
+                        let p = (b.abs().sqrt() * c.abs().sqrt()).copysign(c);
+                        a = temp + p;
+                        d = temp - p;
+                        c = 0.0;
+                    }
+                } else {
+                    c = 0.0;
+                }
+            }
+        }
+    }
+    if c == 0.0 {
+        (a, 0.0, d, 0.0)
+    } else {
+        let w = b.abs().sqrt() * c.abs().sqrt();
+        (a, w, d, -w)
+    }
+}
+
+type Soa<const N: usize, const L: usize> = [[[f64; L]; N]; N];
+
+/// Bottom-up search for a negligible subdiagonal entry of lane `p` in `l..=i`
+/// (same test as the scalar path).
+#[inline(always)]
+fn scan<const N: usize, const L: usize>(
+    h: &Soa<N, L>,
+    p: usize,
+    i: usize,
+    l: usize,
+    smlnum: f64,
+) -> usize {
+    let mut k = i;
+    while k > l {
+        let hkk1 = h[k][k - 1][p].abs();
+        if hkk1 <= smlnum {
+            break;
+        }
+        let hkk = h[k][k][p].abs();
+        let hk1k1 = h[k - 1][k - 1][p].abs();
+        let mut tst = hk1k1 + hkk;
+        if tst == 0.0 {
+            if k >= l + 2 {
+                tst += h[k - 1][k - 2][p].abs();
+            }
+            if k < i {
+                tst += h[k + 1][k][p].abs();
+            }
+        }
+        if hkk1 <= ULP * tst {
+            let hk1k = h[k - 1][k][p].abs();
+            let ab = hkk1.max(hk1k);
+            let ba = hkk1.min(hk1k);
+            let dif = (h[k - 1][k - 1][p] - h[k][k][p]).abs();
+            let aa = hkk.max(dif);
+            let bb = hkk.min(dif);
+            let s = aa + ab;
+            if ba * (ab / s) <= smlnum.max(ULP * (bb * (aa / s))) {
+                break;
+            }
+        }
+        k -= 1;
+    }
+    k
+}
+
+/// Vectorised part of the deflation search, all lanes and all `k in 1..N` at once:
+/// bit `k` of `sml[p]` says `|h[k][k-1]| <= smlnum` (negligible outright), bit `k`
+/// of `cand[p]` that it passes the first, cheap relative test of [`scan`]; the
+/// Ahues-Tisseur refinement is then applied lazily by [`find_l`]. `N < 64`.
+#[inline(always)]
+fn neg_masks<const N: usize, const L: usize>(
+    h: &Soa<N, L>,
+    lo: &[usize; L],
+    hi: &[usize; L],
+    smlnum: f64,
+) -> ([u64; L], [u64; L]) {
+    let mut sml = [0u64; L];
+    let mut cand = [0u64; L];
+    let mut zt = [0u64; L];
+    for k in 1..N {
+        let bit = 1u64 << k;
+        for p in 0..L {
+            let hkk1 = h[k][k - 1][p].abs();
+            let tst = h[k - 1][k - 1][p].abs() + h[k][k][p].abs();
+            sml[p] |= if hkk1 <= smlnum { bit } else { 0 };
+            cand[p] |= if hkk1 <= ULP * tst { bit } else { 0 };
+            zt[p] |= if tst == 0.0 { bit } else { 0 };
+        }
+    }
+    // Both diagonal entries exactly zero: the scalar test adds the neighbouring
+    // subdiagonals (rare, per lane).
+    for p in 0..L {
+        let mut z = zt[p];
+        while z != 0 {
+            let k = z.trailing_zeros() as usize;
+            z &= z - 1;
+            let mut tst = 0.0;
+            if k >= lo[p] + 2 {
+                tst += h[k - 1][k - 2][p].abs();
+            }
+            if k + 1 < hi[p] {
+                tst += h[k + 1][k][p].abs();
+            }
+            if h[k][k - 1][p].abs() <= ULP * tst {
+                cand[p] |= 1u64 << k;
+            } else {
+                cand[p] &= !(1u64 << k);
+            }
+        }
+    }
+    (sml, cand)
+}
+
+/// Ahues-Tisseur test for subdiagonal `k` of lane `p` (as in [`scan`]).
+#[inline(always)]
+fn at_test<const N: usize, const L: usize>(h: &Soa<N, L>, p: usize, k: usize, smlnum: f64) -> bool {
+    let hkk1 = h[k][k - 1][p].abs();
+    let hkk = h[k][k][p].abs();
+    let hk1k = h[k - 1][k][p].abs();
+    let ab = hkk1.max(hk1k);
+    let ba = hkk1.min(hk1k);
+    let dif = (h[k - 1][k - 1][p] - h[k][k][p]).abs();
+    let aa = hkk.max(dif);
+    let bb = hkk.min(dif);
+    let s = aa + ab;
+    ba * (ab / s) <= smlnum.max(ULP * (bb * (aa / s)))
+}
+
+/// Largest `k` in `l+1..=i` whose subdiagonal is negligible (else `l`), from the masks.
+#[inline(always)]
+fn find_l<const N: usize, const L: usize>(
+    h: &Soa<N, L>,
+    p: usize,
+    i: usize,
+    l: usize,
+    sml: u64,
+    cand: u64,
+    smlnum: f64,
+) -> usize {
+    let upto = if i >= 63 {
+        !0u64
+    } else {
+        (1u64 << (i + 1)) - 1
+    };
+    let above = !((2u64 << l) - 1);
+    let mut c = (sml | cand) & upto & above;
+    while c != 0 {
+        let k = 63 - c.leading_zeros() as usize;
+        if (sml >> k) & 1 == 1 || at_test(h, p, k, smlnum) {
+            return k;
+        }
+        c &= !(1u64 << k);
+    }
+    l
+}
+
+/// Vectorised shifts and first column for every lane with `act[p]` (window
+/// `lo[p]..=hi[p]-1` of size >= 3); same formulas as the scalar `hqr`, with
+/// every branch turned into a per-lane select.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn first_columns<const N: usize, const L: usize>(
+    h: &Soa<N, L>,
+    act: &[bool; L],
+    lo: &[usize; L],
+    hi: &[usize; L],
+    kdefl: &[usize; L],
+    v1: &mut [f64; L],
+    v2: &mut [f64; L],
+    v3: &mut [f64; L],
+) {
+    // Gather (indices clamped to a valid window for inactive lanes).
+    let mut g = [[0.0f64; L]; 13];
+    let mut e20 = [false; L];
+    let mut e10 = [false; L];
+    for p in 0..L {
+        let (l, i) = if act[p] { (lo[p], hi[p] - 1) } else { (0, 2) };
+        g[0][p] = h[i - 1][i - 1][p];
+        g[1][p] = h[i - 1][i][p];
+        g[2][p] = h[i][i - 1][p];
+        g[3][p] = h[i][i][p];
+        g[4][p] = h[i - 1][i - 2][p];
+        g[5][p] = h[l + 1][l][p]; // also h21 of the first column
+        g[6][p] = h[l + 2][l + 1][p]; // also h32
+        g[7][p] = h[l][l][p]; // also hmm
+        g[8][p] = h[l + 1][l + 1][p];
+        g[9][p] = h[l][l + 1][p];
+        e20[p] = kdefl[p].is_multiple_of(20);
+        e10[p] = kdefl[p].is_multiple_of(10);
+    }
+    // Rare cases (shift matrix outside [SMALL, BIG], first column outside
+    // [V_LO, V_HI]) need divisions; they are only computed when some lane needs
+    // them, which keeps the common path free of divisions as in the scalar code.
+    let mut hs = [[0.0f64; L]; 4];
+    let mut rare = false;
+    for p in 0..L {
+        let (a11, a12, a21, a22) = (g[0][p], g[1][p], g[2][p], g[3][p]);
+        let s20 = a21.abs() + g[4][p].abs();
+        let t20 = 0.75 * s20 + a22;
+        let s10 = g[5][p].abs() + g[6][p].abs();
+        let t10 = 0.75 * s10 + g[7][p];
+        let (h11, h12, h21, h22) = if e20[p] {
+            (t20, -0.4375 * s20, s20, t20)
+        } else if e10[p] {
+            (t10, -0.4375 * s10, s10, t10)
+        } else {
+            (a11, a12, a21, a22)
+        };
+        hs[0][p] = h11;
+        hs[1][p] = h12;
+        hs[2][p] = h21;
+        hs[3][p] = h22;
+        let s = h11.abs() + h12.abs() + h21.abs() + h22.abs();
+        rare |= !(SMALL..=BIG).contains(&s);
+    }
+    let mut ssc = [1.0f64; L];
+    if rare {
+        for p in 0..L {
+            let s = hs[0][p].abs() + hs[1][p].abs() + hs[2][p].abs() + hs[3][p].abs();
+            if !(SMALL..=BIG).contains(&s) && s > 0.0 {
+                let si = 1.0 / s;
+                for x in hs.iter_mut() {
+                    x[p] *= si;
+                }
+                ssc[p] = s;
+            }
+        }
+    }
+    let mut rt = [[0.0f64; L]; 2];
+    let mut rare = false;
+    for p in 0..L {
+        let (h11, h12, h21, h22) = (hs[0][p], hs[1][p], hs[2][p], hs[3][p]);
+        let s = ssc[p];
+        let tr = 0.5 * (h11 + h22);
+        let det = (h11 - tr) * (h22 - tr) - h12 * h21;
+        let rtdisc = det.abs().sqrt();
+        let r1 = tr + rtdisc;
+        let r2 = tr - rtdisc;
+        let rr = if (r1 - h22).abs() <= (r2 - h22).abs() {
+            r1
+        } else {
+            r2
+        } * s;
+        let cplx = det >= 0.0;
+        // All-zero shift matrix: zero shifts (tr = det = 0 give exactly that).
+        let rt1r = if cplx { tr * s } else { rr };
+        let rt2r = rt1r;
+        let rt1i = if !cplx { 0.0 } else { rtdisc * s };
+        let rt2i = -rt1i;
+        rt[0][p] = rt1r;
+        rt[1][p] = rt1i;
+        let hmm = g[7][p];
+        let h21 = g[5][p];
+        let h22 = g[8][p];
+        let h12 = g[9][p];
+        let h32 = g[6][p];
+        let c1 = h21 * h12 + (hmm - rt1r) * (hmm - rt2r) - rt1i * rt2i;
+        let c2 = h21 * (hmm + h22 - rt1r - rt2r);
+        let c3 = h21 * h32;
+        v1[p] = c1;
+        v2[p] = c2;
+        v3[p] = c3;
+        let sv = c1.abs() + c2.abs() + c3.abs();
+        rare |= !(V_LO..=V_HI).contains(&sv);
+    }
+    if rare {
+        for p in 0..L {
+            let sv = v1[p].abs() + v2[p].abs() + v3[p].abs();
+            if (V_LO..=V_HI).contains(&sv) {
+                continue;
+            }
+            let (rt1r, rt1i) = (rt[0][p], rt[1][p]);
+            let (rt2r, rt2i) = (rt1r, -rt1i);
+            let hmm = g[7][p];
+            let h21 = g[5][p];
+            let h22 = g[8][p];
+            let h12 = g[9][p];
+            let h32 = g[6][p];
+            let sc = (hmm - rt2r).abs() + rt2i.abs() + h21.abs();
+            let sci = 1.0 / sc;
+            let h21s = h21 * sci;
+            let d1 = h21s * h12 + (hmm - rt1r) * ((hmm - rt2r) * sci) - rt1i * (rt2i * sci);
+            let d2 = h21s * (hmm + h22 - rt1r - rt2r);
+            let d3 = h21s * h32;
+            let sdi = 1.0 / (d1.abs() + d2.abs() + d3.abs());
+            v1[p] = d1 * sdi;
+            v2[p] = d2 * sdi;
+            v3[p] = d3 * sdi;
+        }
+    }
+}
+
+#[inline(always)]
+fn batch_core<const N: usize, const L: usize, const FMA: bool>(
+    a: &mut [[[f64; N]; N]; L],
+    re: &mut [[f64; N]; L],
+    im: &mut [[f64; N]; L],
+    ok: &mut [bool; L],
+) {
+    let smlnum = f64::MIN_POSITIVE * (N as f64 / ULP);
+    // Per-lane state. `hi`: rows 0..hi not yet converged (0 = lane finished).
+    let mut unscale = [1.0f64; L];
+    let mut hi = [N; L];
+    let mut lo = [0usize; L];
+    let mut kdefl = [0usize; L];
+    let mut budget = [SWEEPS_PER_N * N; L];
+    // Per lane: finiteness, zero matrix, pre-scaling of huge entries (AoS, cheap).
+    for p in 0..L {
+        ok[p] = true;
+        match max_abs(&a[p]) {
+            None => {
+                ok[p] = false;
+                hi[p] = 0;
+            }
+            Some(m) => {
+                if m == 0.0 {
+                    re[p] = [0.0; N];
+                    im[p] = [0.0; N];
+                    hi[p] = 0;
+                } else if m > f64::MAX / (2 * N) as f64 {
+                    let k = (usize::BITS - (4 * N).leading_zeros()) as i32;
+                    scale_all(&mut a[p], pow2(-k));
+                    unscale[p] = pow2(k);
+                }
+            }
+        }
+    }
+    if N == 0 {
+        return;
+    }
+    let mut h: Soa<N, L> =
+        std::array::from_fn(|i| std::array::from_fn(|j| std::array::from_fn(|p| a[p][i][j])));
+    for p in 0..L {
+        if hi[p] == 0 {
+            // Lanes without QR work (non-finite or zero) are zeroed so that they
+            // cost nothing and produce no NaN/inf below.
+            for row in h.iter_mut() {
+                for x in row.iter_mut() {
+                    x[p] = 0.0;
+                }
+            }
+        }
+    }
+    balance_soa(&mut h);
+    // Range scaling per lane (as the scalar path), vectorised over lanes.
+    let mut amax = [0.0f64; L];
+    for row in h.iter() {
+        for x in row.iter() {
+            for p in 0..L {
+                amax[p] = amax[p].max(x[p].abs());
+            }
+        }
+    }
+    let mut fac = [1.0f64; L];
+    let mut any = false;
+    for p in 0..L {
+        if hi[p] > 0 {
+            let f = range_factor(amax[p]);
+            fac[p] = f;
+            unscale[p] /= f;
+            any |= f != 1.0;
+        }
+    }
+    if any {
+        for row in h.iter_mut() {
+            for x in row.iter_mut() {
+                for p in 0..L {
+                    x[p] *= fac[p];
+                }
+            }
+        }
+    }
+
+    hessenberg_soa::<N, L, FMA>(&mut h);
+
+    // Per-sweep lane data.
+    let mut act = [false; L];
+    let mut mm = [0usize; L];
+    let mut ii = [0usize; L];
+    let mut v1 = [0.0f64; L];
+    let mut v2 = [0.0f64; L];
+    let mut v3 = [0.0f64; L];
+    loop {
+        let mut kmin = N;
+        let mut kmax = 0;
+        let (sml, cand) = if N < 64 {
+            neg_masks(&h, &lo, &hi, smlnum)
+        } else {
+            ([0; L], [0; L])
+        };
+        for p in 0..L {
+            act[p] = false;
+            // Deflate as far as possible.
+            while hi[p] > 0 {
+                let i = hi[p] - 1;
+                let l = if N < 64 {
+                    find_l(&h, p, i, lo[p], sml[p], cand[p], smlnum)
+                } else {
+                    scan(&h, p, i, lo[p], smlnum)
+                };
+                if l > 0 {
+                    h[l][l - 1][p] = 0.0;
+                }
+                lo[p] = l;
+                if l == i {
+                    re[p][i] = h[i][i][p];
+                    im[p][i] = 0.0;
+                    hi[p] -= 1;
+                } else if l + 1 == i {
+                    let (r1, i1, r2, i2) = lanv2(
+                        h[i - 1][i - 1][p],
+                        h[i - 1][i][p],
+                        h[i][i - 1][p],
+                        h[i][i][p],
+                    );
+                    re[p][i - 1] = r1;
+                    im[p][i - 1] = i1;
+                    re[p][i] = r2;
+                    im[p][i] = i2;
+                    hi[p] -= 2;
+                } else {
+                    break;
+                }
+                lo[p] = 0;
+                kdefl[p] = 0;
+            }
+            if hi[p] == 0 {
+                continue;
+            }
+            if budget[p] == 0 {
+                ok[p] = false;
+                hi[p] = 0;
+                continue;
+            }
+            budget[p] -= 1;
+            kdefl[p] += 1;
+            act[p] = true;
+            mm[p] = lo[p];
+            ii[p] = hi[p] - 1;
+            kmin = kmin.min(mm[p]);
+            kmax = kmax.max(ii[p]);
+        }
+        if kmin < kmax {
+            first_columns(&h, &act, &lo, &hi, &kdefl, &mut v1, &mut v2, &mut v3);
+        }
+        if kmin >= kmax {
+            break;
+        }
+        let mut mmf = [f64::INFINITY; L];
+        let mut iif = [0.0f64; L];
+        for p in 0..L {
+            if act[p] {
+                mmf[p] = mm[p] as f64;
+                iif[p] = ii[p] as f64;
+            }
+        }
+        sweep::<N, L, FMA>(&mut h, &mmf, &iif, &v1, &v2, &v3, kmin, kmax);
+    }
+
+    for p in 0..L {
+        if ok[p] && unscale[p] != 0.0 {
+            let u = unscale[p];
+            let mut fin = true;
+            for k in 0..N {
+                let (r, i) = (re[p][k] * u, im[p][k] * u);
+                re[p][k] = r;
+                im[p][k] = i;
+                fin &= r.abs() <= f64::MAX && i.abs() <= f64::MAX;
+            }
+            ok[p] = fin;
+        }
+    }
+}
+
+/// One batched double-shift sweep over `k in kmin..kmax`; lane `p` takes part at
+/// step `k` iff `mm[p] <= k < ii[p]` (`mm[p] = +inf` for lanes without a sweep).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn sweep<const N: usize, const L: usize, const FMA: bool>(
+    h: &mut Soa<N, L>,
+    mm: &[f64; L],
+    ii: &[f64; L],
+    v1: &[f64; L],
+    v2: &[f64; L],
+    v3: &[f64; L],
+    kmin: usize,
+    kmax: usize,
+) {
+    for k in kmin..kmax {
+        let km1 = k.saturating_sub(1);
+        let has3 = k + 2 < N;
+        let k2 = if has3 { k + 2 } else { k + 1 };
+        let mut u0 = [0.0f64; L];
+        let mut u1 = [0.0f64; L];
+        let mut u2 = [0.0f64; L];
+        let mut bp = [0.0f64; L];
+        let mut bq = [0.0f64; L];
+        let mut br = [0.0f64; L];
+        let mut sub = [0.0f64; L];
+        let mut fix = [0.0f64; L];
+        let mut w = [0.0f64; L];
+        let mut pv = [0.0f64; L];
+        let mut qv = [0.0f64; L];
+        let mut rv = [0.0f64; L];
+        let mut ss = [0.0f64; L];
+        let mut oor = [0.0f64; L];
+        // Lane predicates as f64 compares (vectorise); inactive lanes have mm = +inf.
+        let kf = k as f64;
+        for p in 0..L {
+            let on = mm[p] <= kf && kf < ii[p];
+            let first = kf == mm[p];
+            let three = kf + 2.0 <= ii[p];
+            let (hx, hy, hz) = (h[k][km1][p], h[k + 1][km1][p], h[k2][km1][p]);
+            let hz = if three { hz } else { 0.0 };
+            let x = if first { v1[p] } else { hx };
+            let y = if first { v2[p] } else { hy };
+            let z = if first { v3[p] } else { hz };
+            let x = if on { x } else { 1.0 };
+            let y = if on { y } else { 0.0 };
+            let z = if on { z } else { 0.0 };
+            w[p] = if on { 1.0 } else { 0.0 };
+            fix[p] = if on && !first { 1.0 } else { 0.0 };
+            pv[p] = x;
+            qv[p] = y;
+            rv[p] = z;
+            let s2 = x * x + y * y + z * z;
+            ss[p] = s2;
+            oor[p] = if (SS_LO..=SS_HI).contains(&s2) {
+                0.0
+            } else {
+                1.0
+            };
+        }
+        let rare = oor.iter().any(|&x| x != 0.0);
+        let mut xs = [1.0f64; L];
+        if rare {
+            for p in 0..L {
+                if !(SS_LO..=SS_HI).contains(&ss[p]) {
+                    let x = pv[p].abs() + qv[p].abs() + rv[p].abs();
+                    if x == 0.0 || x.is_nan() {
+                        // Nothing to annihilate (bulge vanished): identity.
+                        pv[p] = 1.0;
+                        qv[p] = 0.0;
+                        rv[p] = 0.0;
+                        ss[p] = 1.0;
+                        w[p] = 0.0;
+                        fix[p] = 0.0;
+                    } else {
+                        let xi = 1.0 / x;
+                        pv[p] *= xi;
+                        qv[p] *= xi;
+                        rv[p] *= xi;
+                        ss[p] = pv[p] * pv[p] + qv[p] * qv[p] + rv[p] * rv[p];
+                        xs[p] = x;
+                    }
+                }
+            }
+        }
+        for p in 0..L {
+            let s = ss[p].sqrt().copysign(pv[p]);
+            let ps = pv[p] + s;
+            let beta = 1.0 / (ss[p] + pv[p] * s);
+            u0[p] = ps * w[p];
+            u1[p] = qv[p] * w[p];
+            u2[p] = rv[p] * w[p];
+            bp[p] = beta * u0[p];
+            bq[p] = beta * u1[p];
+            br[p] = beta * u2[p];
+            sub[p] = -s * xs[p];
+        }
+        // Hessenberg structure (all lanes): rows k..k+2 vanish left of column k-1,
+        // columns k..k+2 vanish below row k+3. Eigenvalues only: entries right of
+        // a lane's window (columns > kmax >= i) and above it (rows < kmin <= l)
+        // are never read again, so they are not updated (as in dlahqr with
+        // WANTT = false).
+        let rend = (k + 4).min(N);
+        let cend = kmax + 1;
+        if has3 {
+            for j in km1..cend {
+                for p in 0..L {
+                    let (a0, a1, a2) = (h[k][j][p], h[k + 1][j][p], h[k + 2][j][p]);
+                    let t = madd::<FMA>(u2[p], a2, madd::<FMA>(u1[p], a1, u0[p] * a0));
+                    h[k][j][p] = madd::<FMA>(-t, bp[p], a0);
+                    h[k + 1][j][p] = madd::<FMA>(-t, bq[p], a1);
+                    h[k + 2][j][p] = madd::<FMA>(-t, br[p], a2);
+                }
+            }
+            if k > 0 {
+                for p in 0..L {
+                    let f = fix[p] != 0.0;
+                    h[k][km1][p] = if f { sub[p] } else { h[k][km1][p] };
+                    h[k + 1][km1][p] = if f { 0.0 } else { h[k + 1][km1][p] };
+                    h[k + 2][km1][p] = if f { 0.0 } else { h[k + 2][km1][p] };
+                }
+            }
+            for j in kmin..rend {
+                for p in 0..L {
+                    let (a0, a1, a2) = (h[j][k][p], h[j][k + 1][p], h[j][k + 2][p]);
+                    let t = madd::<FMA>(u2[p], a2, madd::<FMA>(u1[p], a1, u0[p] * a0));
+                    h[j][k][p] = madd::<FMA>(-t, bp[p], a0);
+                    h[j][k + 1][p] = madd::<FMA>(-t, bq[p], a1);
+                    h[j][k + 2][p] = madd::<FMA>(-t, br[p], a2);
+                }
+            }
+        } else {
+            for j in km1..cend {
+                for p in 0..L {
+                    let (a0, a1) = (h[k][j][p], h[k + 1][j][p]);
+                    let t = madd::<FMA>(u1[p], a1, u0[p] * a0);
+                    h[k][j][p] = madd::<FMA>(-t, bp[p], a0);
+                    h[k + 1][j][p] = madd::<FMA>(-t, bq[p], a1);
+                }
+            }
+            if k > 0 {
+                for p in 0..L {
+                    let f = fix[p] != 0.0;
+                    h[k][km1][p] = if f { sub[p] } else { h[k][km1][p] };
+                    h[k + 1][km1][p] = if f { 0.0 } else { h[k + 1][km1][p] };
+                }
+            }
+            for j in kmin..rend {
+                for p in 0..L {
+                    let (a0, a1) = (h[j][k][p], h[j][k + 1][p]);
+                    let t = madd::<FMA>(u1[p], a1, u0[p] * a0);
+                    h[j][k][p] = madd::<FMA>(-t, bp[p], a0);
+                    h[j][k + 1][p] = madd::<FMA>(-t, bq[p], a1);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+#[path = "batch_tests.rs"]
+mod tests;
