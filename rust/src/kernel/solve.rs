@@ -1,35 +1,108 @@
-//! The reported roots of one clutch point: matrices straight into the fixed-size solver.
+//! The reported roots of clutch points: matrices built straight into fixed-size arrays and
+//! solved eight at a time by the batched QR ([`super::eig::batch`]).
 //!
 //! Undamped: eigenvalues `nu` of `M^-1/2 K M^-1/2` (6x6) then `lambda = sqrt(-nu)` as in
 //! [`super::roots`]. Damped (`alpha` or `beta` nonzero): the 12x12 first-order matrix of
 //! [`super::clutch::first_order_damped`], roots with `Im > 0`.
 
 use super::clutch::{first_order_damped, scaled_stiffness};
-use super::eig::{hqr, NoConvergence};
-use super::params::ClutchParams;
+use super::eig::{batch, NoConvergence};
+use super::params::{ClutchParams, NPARAM};
 use super::roots::{report_first_order, report_undamped};
 
 /// The six reported `(f_hz, sigma)` of a clutch, ascending `f_hz`.
+///
+/// Solved through the same batched QR as sweeps (one lane used), so a single point and the
+/// same point inside a sweep give bit-identical roots.
 #[inline]
 pub fn clutch_roots(
     p: &ClutchParams,
     f_hz: &mut [f64],
     sigma: &mut [f64],
 ) -> Result<(), NoConvergence> {
-    if p.is_damped() {
-        let mut a = [[0.0; 12]; 12];
-        first_order_damped(p, &mut a);
-        let (mut re, mut im) = ([0.0; 12], [0.0; 12]);
-        hqr::eigvals(&mut a, &mut re, &mut im)?;
-        report_first_order(&re, &im, f_hz, sigma);
+    let mut ok = [false];
+    solve_group(std::slice::from_ref(p), f_hz, sigma, &mut ok);
+    if ok[0] {
+        Ok(())
     } else {
-        let mut a = [[0.0; 6]; 6];
-        scaled_stiffness(p, &mut a);
-        let (mut re, mut im) = ([0.0; 6], [0.0; 6]);
-        hqr::eigvals(&mut a, &mut re, &mut im)?;
-        report_undamped(&re, &im, f_hz, sigma);
+        Err(NoConvergence)
     }
-    Ok(())
+}
+
+/// Points solved together by the batched QR ([`super::eig::batch`]).
+pub const LANES: usize = 8;
+
+/// The reported roots of `ok.len()` clutch points (flat parameter vectors back to back in
+/// `ps`), eight at a time through the batched solver. Each point's result is the same
+/// whatever its neighbours are, so grouping never changes the output.
+pub fn clutch_roots_many(ps: &[f64], f_hz: &mut [f64], sigma: &mut [f64], ok: &mut [bool]) {
+    let n = ok.len();
+    let mut start = 0;
+    while start < n {
+        let k = LANES.min(n - start);
+        let mut group = [ClutchParams::from_array_unchecked(&[f64::NAN; NPARAM]); LANES];
+        for (i, g) in group.iter_mut().take(k).enumerate() {
+            let j = (start + i) * NPARAM;
+            if let Ok(v) = <&[f64; NPARAM]>::try_from(&ps[j..j + NPARAM]) {
+                *g = ClutchParams::from_array_unchecked(v);
+            }
+        }
+        solve_group(
+            &group[..k],
+            &mut f_hz[start * 6..(start + k) * 6],
+            &mut sigma[start * 6..(start + k) * 6],
+            &mut ok[start..start + k],
+        );
+        start += k;
+    }
+}
+
+/// At most [`LANES`] points: all undamped (6x6) or all damped (12x12) in one batched call,
+/// a mixed group point by point.
+fn solve_group(group: &[ClutchParams], f: &mut [f64], s: &mut [f64], ok: &mut [bool]) {
+    let k = group.len();
+    if group.iter().all(|p| !p.is_damped()) {
+        let mut a = [[[0.0; 6]; 6]; LANES];
+        for (lane, p) in group.iter().enumerate() {
+            scaled_stiffness(p, &mut a[lane]);
+        }
+        let (mut re, mut im, mut good) = ([[0.0; 6]; LANES], [[0.0; 6]; LANES], [false; LANES]);
+        batch::eigvals_batch::<6, LANES>(&mut a, &mut re, &mut im, &mut good);
+        for i in 0..k {
+            ok[i] = good[i];
+            report_undamped(
+                &re[i],
+                &im[i],
+                &mut f[i * 6..(i + 1) * 6],
+                &mut s[i * 6..(i + 1) * 6],
+            );
+        }
+    } else if group.iter().all(|p| p.is_damped()) {
+        let mut a = [[[0.0; 12]; 12]; LANES];
+        for (lane, p) in group.iter().enumerate() {
+            first_order_damped(p, &mut a[lane]);
+        }
+        let (mut re, mut im, mut good) = ([[0.0; 12]; LANES], [[0.0; 12]; LANES], [false; LANES]);
+        batch::eigvals_batch::<12, LANES>(&mut a, &mut re, &mut im, &mut good);
+        for i in 0..k {
+            ok[i] = good[i];
+            report_first_order(
+                &re[i],
+                &im[i],
+                &mut f[i * 6..(i + 1) * 6],
+                &mut s[i * 6..(i + 1) * 6],
+            );
+        }
+    } else {
+        for (i, p) in group.iter().enumerate() {
+            solve_group(
+                std::slice::from_ref(p),
+                &mut f[i * 6..(i + 1) * 6],
+                &mut s[i * 6..(i + 1) * 6],
+                &mut ok[i..i + 1],
+            );
+        }
+    }
 }
 
 #[cfg(test)]

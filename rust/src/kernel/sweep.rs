@@ -11,7 +11,7 @@ use rayon::prelude::*;
 
 use super::error::{KernelError, Result};
 use super::params::{ClutchParams, NPARAM, PARAM_NAMES};
-use super::solve::clutch_roots;
+use super::solve::{clutch_roots, clutch_roots_many};
 
 /// Points per rayon task: large enough to amortise scheduling, small enough to balance.
 pub const CHUNK: usize = 512;
@@ -22,6 +22,20 @@ pub trait Model: Sync {
     /// Reported roots at parameters `p`, sorted by ascending `f_hz`; `false` when the eigen
     /// iteration did not converge.
     fn roots(&self, p: &[f64], f_hz: &mut [f64], sigma: &mut [f64]) -> bool;
+
+    /// Roots of `ok.len()` points whose parameter vectors lie back to back in `ps`.
+    /// Models with a batched solver override this; the result of a point must not depend on
+    /// its neighbours (so output stays independent of chunking and thread count).
+    fn roots_many(&self, ps: &[f64], f_hz: &mut [f64], sigma: &mut [f64], ok: &mut [bool]) {
+        let (np, m) = (self.n_params(), self.n_modes());
+        for (i, okay) in ok.iter_mut().enumerate() {
+            *okay = self.roots(
+                &ps[i * np..(i + 1) * np],
+                &mut f_hz[i * m..(i + 1) * m],
+                &mut sigma[i * m..(i + 1) * m],
+            );
+        }
+    }
 }
 
 /// The paper's clutch, damped when `alpha` or `beta` is nonzero.
@@ -40,6 +54,10 @@ impl Model for ClutchModel {
             return false;
         };
         clutch_roots(&ClutchParams::from_array_unchecked(v), f_hz, sigma).is_ok()
+    }
+
+    fn roots_many(&self, ps: &[f64], f_hz: &mut [f64], sigma: &mut [f64], ok: &mut [bool]) {
+        clutch_roots_many(ps, f_hz, sigma, ok);
     }
 }
 
@@ -226,15 +244,18 @@ pub fn run<M: Model, S: PointSource>(
         .zip(out.converged.par_chunks_mut(CHUNK))
         .enumerate()
         .for_each(|(c, ((f, s), ok))| {
-            let mut p = src.base().to_vec();
+            let np = model.n_params();
             let first = start + (c * CHUNK) as u64;
-            for (i, okay) in ok.iter_mut().enumerate() {
-                src.fill(first + i as u64, &mut p);
-                let (fi, si) = (&mut f[i * m..(i + 1) * m], &mut s[i * m..(i + 1) * m]);
-                *okay = model.roots(&p, fi, si);
+            let mut ps = Vec::with_capacity(ok.len() * np);
+            for i in 0..ok.len() {
+                ps.extend_from_slice(src.base());
+                src.fill(first + i as u64, &mut ps[i * np..(i + 1) * np]);
+            }
+            model.roots_many(&ps, f, s, ok);
+            for (i, okay) in ok.iter().enumerate() {
                 if !*okay {
-                    fi.fill(f64::NAN);
-                    si.fill(f64::NAN);
+                    f[i * m..(i + 1) * m].fill(f64::NAN);
+                    s[i * m..(i + 1) * m].fill(f64::NAN);
                 }
             }
         });
