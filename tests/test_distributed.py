@@ -204,3 +204,16 @@ def test_worker_killed_mid_sweep(client: Any, plate_g: eekrs.Clutch, tmp_path: P
     # the nanny restarts the killed worker; leave the module's cluster as it was found
     client.wait_for_workers(2, timeout=60)
     assert set(client.run(os.getpid).values()) != set(pids.values())
+
+
+def test_monte_carlo_on_the_cluster_matches_local(client, tmp_path):
+    from scipy import stats
+
+    g = eekrs.plate_g()
+    local = eekrs.monte_carlo(g, 3000, seed=7, mu=stats.uniform(0.25, 0.2))
+    dist = eekrs.monte_carlo(
+        g, 3000, seed=7, out=tmp_path / "mc", client=client, mu=stats.uniform(0.25, 0.2)
+    )
+    assert dist.probability == local.probability
+    assert dist.interval == local.interval
+    assert dist.samples.collect().sort("point").equals(local.samples)

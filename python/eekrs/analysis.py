@@ -77,7 +77,7 @@ class MonteCarlo(NamedTuple):
 
     probability: float
     interval: tuple[float, float]
-    samples: pl.DataFrame
+    samples: pl.DataFrame | pl.LazyFrame
 
 
 def wilson(k: int, n: int, z: float = _Z95) -> tuple[float, float]:
@@ -120,7 +120,13 @@ def _draw(name: str, dist: Any, n: int, rng: np.random.Generator) -> Array:
 
 
 def monte_carlo(
-    base: Clutch | LinearModel, n: int, *, seed: Any = None, **distributions: Any
+    base: Clutch | LinearModel,
+    n: int,
+    *,
+    seed: Any = None,
+    out: Any = None,
+    client: Any = None,
+    **distributions: Any,
 ) -> MonteCarlo:
     """Probability that the design is unstable when some parameters are random.
 
@@ -135,6 +141,9 @@ def monte_carlo(
     **distributions
         ``name=dist``: a callable ``rng -> array of n samples``, or a frozen scipy.stats
         distribution (drawn with ``dist.rvs(size=n, random_state=rng)``), in the order given.
+    out, client : optional
+        Passed to :func:`eekrs.evaluate`: stream the samples' results to parquet (a file, or
+        with a Dask ``client`` a directory of parts); ``samples`` is then a LazyFrame.
 
     Returns
     -------
@@ -163,14 +172,18 @@ def monte_carlo(
     rng = np.random.default_rng(seed)
     cols: dict[str, Any] = {name: _draw(name, d, n, rng) for name, d in distributions.items()}
     if isinstance(base, LinearModel):
-        df = base.evaluate(summary=True, **cols)
+        if out is not None or client is not None:
+            raise InvalidParameterError("LinearModel Monte Carlo runs in memory only")
+        df: pl.DataFrame | pl.LazyFrame = base.evaluate(summary=True, **cols)
     else:
         from .sweep import evaluate
 
-        df = evaluate(base, summary=True, **cols)
-    ok = df["converged"].to_numpy()
-    m = int(ok.sum())
-    k = int((df["unstable"].to_numpy() & ok).sum())
+        df = evaluate(base, summary=True, out=out, client=client, **cols)
+    counts = df.lazy().select(
+        pl.col("converged").sum().alias("m"),
+        (pl.col("unstable") & pl.col("converged")).sum().alias("k"),
+    )
+    m, k = (int(x) for x in counts.collect().row(0))
     return MonteCarlo(k / m if m else math.nan, wilson(k, m), df)
 
 
