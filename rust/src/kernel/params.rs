@@ -267,25 +267,7 @@ impl ClutchParams {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    pub(crate) fn sample() -> ClutchParams {
-        ClutchParams {
-            mu: 0.35,
-            k_f: 3.0e6,
-            k_c: 30.0e6,
-            gamma: 0.9,
-            r_i: 0.075,
-            r_o: 0.11,
-            l: 0.008,
-            rho: 7200.0,
-            i_x: None,
-            i_y: None,
-            m_f: None,
-            r: None,
-            alpha: 0.0,
-            beta: 0.0,
-        }
-    }
+    use crate::kernel::clutch::tests::sample;
 
     #[test]
     fn names_round_trip() {

@@ -31,6 +31,8 @@
 //! Lanes are independent: a NaN/inf, all-zero or non-convergent lane only sets its
 //! own `ok[lane] = false` and never affects the others.
 
+use super::hqr::lanv2;
+
 // Same constants as `super::balance` (LAPACK dgebal safe-range guards).
 const MAX_SWEEPS: usize = super::balance::MAX_SWEEPS;
 const FACTOR: f64 = 0.95;
@@ -382,70 +384,6 @@ fn hessenberg_soa<const N: usize, const L: usize, const FMA: bool>(h: &mut Soa<N
                 }
             }
         }
-    }
-}
-
-/// `dlanv2` eigenvalues of `[a b; c d]` (identical to the scalar path).
-#[inline(always)]
-fn lanv2(mut a: f64, mut b: f64, mut c: f64, mut d: f64) -> (f64, f64, f64, f64) {
-    const MULTPL: f64 = 4.0;
-    if c == 0.0 {
-    } else if b == 0.0 {
-        std::mem::swap(&mut a, &mut d);
-        b = -c;
-        c = 0.0;
-    } else if a - d == 0.0 && (b < 0.0) != (c < 0.0) {
-    } else {
-        let temp = a - d;
-        let p = 0.5 * temp;
-        let bcmax = b.abs().max(c.abs());
-        let sgn = if (b < 0.0) != (c < 0.0) { -1.0 } else { 1.0 };
-        let bcmis = b.abs().min(c.abs()) * sgn;
-        let scale = p.abs().max(bcmax);
-        let z = (p / scale) * p + (bcmax / scale) * bcmis;
-        if z >= MULTPL * ULP {
-            let z = p + (scale.sqrt() * z.sqrt()).copysign(p);
-            a = d + z;
-            d -= (bcmax / z) * bcmis;
-            c = 0.0;
-        } else {
-            let sigma = b + c;
-            let big = sigma.abs().max(temp.abs());
-            let tau = if big > SMALL && big < BIG {
-                (sigma * sigma + temp * temp).sqrt()
-            } else {
-                sigma.hypot(temp)
-            };
-            let cs = (0.5 * (1.0 + sigma.abs() / tau)).sqrt();
-            let sn = -(p / (tau * cs)) * if sigma < 0.0 { -1.0 } else { 1.0 };
-            let aa = a * cs + b * sn;
-            let bb = -a * sn + b * cs;
-            let cc = c * cs + d * sn;
-            let dd = -c * sn + d * cs;
-            b = bb * cs + dd * sn;
-            c = -aa * sn + cc * cs;
-            let temp = 0.5 * ((aa * cs + cc * sn) + (-bb * sn + dd * cs));
-            a = temp;
-            d = temp;
-            if c != 0.0 {
-                if b != 0.0 {
-                    if (b < 0.0) == (c < 0.0) {
-                        let p = (b.abs().sqrt() * c.abs().sqrt()).copysign(c);
-                        a = temp + p;
-                        d = temp - p;
-                        c = 0.0;
-                    }
-                } else {
-                    c = 0.0;
-                }
-            }
-        }
-    }
-    if c == 0.0 {
-        (a, 0.0, d, 0.0)
-    } else {
-        let w = b.abs().sqrt() * c.abs().sqrt();
-        (a, w, d, -w)
     }
 }
 

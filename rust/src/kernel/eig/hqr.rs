@@ -304,7 +304,7 @@ fn hessenberg_householder<M: SqMat>(a: &mut M) {
 /// `tr/2 ± sqrt(tr^2/4 - det)` and returns complex pairs with bitwise-equal real
 /// parts and exactly opposite imaginary parts.
 #[inline(always)]
-fn lanv2(mut a: f64, mut b: f64, mut c: f64, mut d: f64) -> (f64, f64, f64, f64) {
+pub(super) fn lanv2(mut a: f64, mut b: f64, mut c: f64, mut d: f64) -> (f64, f64, f64, f64) {
     const MULTPL: f64 = 4.0;
     if c == 0.0 {
         // already upper triangular
