@@ -90,3 +90,12 @@ def pytest_runtest_makereport(item: pytest.Item, call: pytest.CallInfo[None]) ->
         report.outcome = "failed"
         report.longrepr = f"pyo3 PanicException reached Python (a Rust panic): {call.excinfo}"
     return report
+
+
+# CI runs the property tests on a fixed example sequence (a failure there reproduces);
+# local runs draw fresh examples, so the fuzzing keeps exploring.
+from hypothesis import settings as _hyp_settings  # noqa: E402
+
+_hyp_settings.register_profile("ci", derandomize=True, print_blob=True)
+if os.environ.get("CI"):
+    _hyp_settings.load_profile("ci")

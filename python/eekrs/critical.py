@@ -21,7 +21,7 @@ from scipy.optimize import brentq
 from . import _eekrs
 from ._validate import PARAM_NAMES, check_name, check_scalar
 from .clutch import Clutch
-from .errors import InvalidParameterError, NoCrossingError
+from .errors import ConvergenceError, InvalidParameterError, NoCrossingError
 from .linear import LinearModel
 from .sweep import SLOT
 
@@ -29,9 +29,20 @@ __all__ = ["critical"]
 
 
 def _roots(vec: np.ndarray) -> np.ndarray:
+    """The six roots ``sigma + i omega``; ConvergenceError if they are not finite."""
     f, s = _eekrs.roots(vec)
-    lam: np.ndarray = s + 2j * np.pi * f
+    with np.errstate(over="ignore", invalid="ignore"):
+        lam: np.ndarray = s + 2j * np.pi * f
+    if not np.all(np.isfinite(lam)):
+        raise ConvergenceError("roots overflow at these parameters")
     return lam
+
+
+def _nu_rel(lam: np.ndarray) -> tuple[np.ndarray, float]:
+    """``nu = -lambda^2`` divided by ``m^2``, ``m = max |lambda|`` (no overflow), and ``m``."""
+    m = float(np.max(np.abs(lam)))
+    m = m if m > 0 else 1.0
+    return -((lam / m) ** 2), m
 
 
 def _unstable(lam: np.ndarray) -> bool:
@@ -40,23 +51,25 @@ def _unstable(lam: np.ndarray) -> bool:
 
 
 def _smooth_margin(vec_at: Callable[[float], np.ndarray], x_unstable: float, damped: bool):
-    """A function of x, smooth through the boundary, > 0 on the stable side."""
+    """A function of x, smooth through the boundary, > 0 on the stable side.
+
+    Values are relative (``nu / max|lambda|^2``): a positive factor, so the sign and the
+    zero crossing are those of the absolute discriminant.
+    """
     if damped:
         return lambda x: -float(np.max(_roots(vec_at(x)).real))
     lam_u = _roots(vec_at(x_unstable))
-    nu_u = -(lam_u**2)
+    nu_u, m_u = _nu_rel(lam_u)
     k = int(np.argmax(lam_u.real))
     if abs(lam_u[k].imag) <= _eekrs.STABILITY_RTOL * abs(lam_u[k]):
         # divergence: a real nu crosses zero
-        scale = float(np.max(np.abs(nu_u)))
-        return lambda x: float(np.min((-(_roots(vec_at(x)) ** 2)).real)) / scale
+        return lambda x: float(np.min(_nu_rel(_roots(vec_at(x)))[0].real))
     ref = nu_u[k].real
-    scale = abs(nu_u[k])
 
     def disc(x: float) -> float:
-        nu = -(_roots(vec_at(x)) ** 2)
-        i, j = np.argsort(np.abs(nu - ref))[:2]
-        return float(((nu[i] - nu[j]) ** 2).real) / scale**2
+        nu, m = _nu_rel(_roots(vec_at(x)))
+        i, j = np.argsort(np.abs(nu * (m / m_u) ** 2 - ref))[:2]
+        return float(((nu[i] - nu[j]) ** 2).real)
 
     return disc
 
@@ -122,7 +135,10 @@ def critical(
         raise InvalidParameterError(f"n_scan = {n_scan!r} must be an int >= 2")
     if log and min(lo, hi) <= 0:
         raise InvalidParameterError(f"log=True needs a positive bracket, got {bracket!r}")
-    xs = np.geomspace(lo, hi, n_scan) if log else np.linspace(lo, hi, n_scan)
+    with np.errstate(over="ignore", invalid="ignore"):
+        xs = np.geomspace(lo, hi, n_scan) if log else np.linspace(lo, hi, n_scan)
+    if not np.all(np.isfinite(xs)):
+        raise InvalidParameterError(f"bracket = {bracket!r} is too wide to sample")
     # every sample is validated by the Clutch constructor (e.g. r_i < r_o)
     point.replace(**{name: lo})
     point.replace(**{name: hi})
@@ -147,10 +163,16 @@ def critical(
     g = _smooth_margin(vec_at, b, point.alpha != 0 or point.beta != 0)
     ga, gb = g(a), g(b)
     if ga > 0 > gb:
-        return float(brentq(g, a, b, xtol=1e-300, rtol=max(rtol, 4 * np.finfo(float).eps)))
+        try:
+            return float(brentq(g, a, b, xtol=1e-300, rtol=max(rtol, 4 * np.finfo(float).eps)))
+        except RuntimeError:
+            pass  # did not converge (pathological scale): bisect instead
     # The smooth margin did not change sign here (e.g. several pairs interacting): bisect
-    # on the stability flag, which is exact up to the round-off threshold.
-    while abs(b - a) > rtol * max(abs(a), abs(b)):
+    # on the stability flag, which is exact up to the round-off threshold. Bounded: 200
+    # halvings exhaust any double-precision interval.
+    for _ in range(200):
+        if abs(b - a) <= rtol * max(abs(a), abs(b)):
+            break
         m = 0.5 * (a + b)
         if _unstable(_roots(vec_at(m))):
             b = m

@@ -57,6 +57,10 @@ pub fn clutch_roots_many(ps: &[f64], f_hz: &mut [f64], sigma: &mut [f64], ok: &m
     }
 }
 
+fn all_finite(f: &[f64], s: &[f64]) -> bool {
+    f.iter().chain(s).all(|x| x.is_finite())
+}
+
 /// At most [`LANES`] points: all undamped (6x6) or all damped (12x12) in one batched call,
 /// a mixed group point by point.
 fn solve_group(group: &[ClutchParams], f: &mut [f64], s: &mut [f64], ok: &mut [bool]) {
@@ -69,13 +73,14 @@ fn solve_group(group: &[ClutchParams], f: &mut [f64], s: &mut [f64], ok: &mut [b
         let (mut re, mut im, mut good) = ([[0.0; 6]; LANES], [[0.0; 6]; LANES], [false; LANES]);
         batch::eigvals_batch::<6, LANES>(&mut a, &mut re, &mut im, &mut good);
         for i in 0..k {
-            ok[i] = good[i];
             report_undamped(
                 &re[i],
                 &im[i],
                 &mut f[i * 6..(i + 1) * 6],
                 &mut s[i * 6..(i + 1) * 6],
             );
+            // an eigenvalue that overflowed is not a result
+            ok[i] = good[i] && all_finite(&f[i * 6..(i + 1) * 6], &s[i * 6..(i + 1) * 6]);
         }
     } else if group.iter().all(|p| p.is_damped()) {
         let mut a = [[[0.0; 12]; 12]; LANES];
@@ -85,13 +90,14 @@ fn solve_group(group: &[ClutchParams], f: &mut [f64], s: &mut [f64], ok: &mut [b
         let (mut re, mut im, mut good) = ([[0.0; 12]; LANES], [[0.0; 12]; LANES], [false; LANES]);
         batch::eigvals_batch::<12, LANES>(&mut a, &mut re, &mut im, &mut good);
         for i in 0..k {
-            ok[i] = good[i];
             report_first_order(
                 &re[i],
                 &im[i],
                 &mut f[i * 6..(i + 1) * 6],
                 &mut s[i * 6..(i + 1) * 6],
             );
+            // an eigenvalue that overflowed is not a result
+            ok[i] = good[i] && all_finite(&f[i * 6..(i + 1) * 6], &s[i * 6..(i + 1) * 6]);
         }
     } else {
         for (i, p) in group.iter().enumerate() {
