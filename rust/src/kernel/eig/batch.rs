@@ -31,7 +31,9 @@
 //! Lanes are independent: a NaN/inf, all-zero or non-convergent lane only sets its
 //! own `ok[lane] = false` and never affects the others.
 
-use super::hqr::lanv2;
+use super::hqr::{
+    lanv2, pow2, range_factor, BIG, SMALL, SS_HI, SS_LO, SWEEPS_PER_N, ULP, V_HI, V_LO,
+};
 
 // Same constants as `super::balance` (LAPACK dgebal safe-range guards).
 const MAX_SWEEPS: usize = super::balance::MAX_SWEEPS;
@@ -39,15 +41,6 @@ const FACTOR: f64 = 0.95;
 const SFMIN1: f64 = f64::MIN_POSITIVE / f64::EPSILON;
 const SFMIN2: f64 = SFMIN1 * 2.0;
 const SFMAX2: f64 = 1.0 / SFMIN2;
-
-const SWEEPS_PER_N: usize = 30;
-const ULP: f64 = f64::EPSILON;
-const V_LO: f64 = f64::from_bits((1023u64 - 500) << 52); // 2^-500
-const V_HI: f64 = f64::from_bits((1023u64 + 500) << 52); // 2^500
-const SS_LO: f64 = f64::from_bits((1023u64 - 960) << 52); // 2^-960
-const SS_HI: f64 = f64::from_bits((1023u64 + 960) << 52); // 2^960
-const BIG: f64 = f64::from_bits((1023u64 + 300) << 52); // 2^300
-const SMALL: f64 = f64::from_bits((1023u64 - 300) << 52); // 2^-300
 
 /// Eigenvalues of `L` general real `N x N` matrices (row-major `a[lane][i][j]`);
 /// destroys `a`.
@@ -114,11 +107,6 @@ pub fn eigvals_batch_portable<const N: usize, const L: usize>(
     batch_core::<N, L, false>(a, re, im, ok);
 }
 
-#[inline]
-fn pow2(k: i32) -> f64 {
-    f64::from_bits(((1023 + k) as u64) << 52)
-}
-
 #[inline(always)]
 fn max_abs<const N: usize>(a: &[[f64; N]; N]) -> Option<f64> {
     let mut m = 0.0f64;
@@ -143,23 +131,6 @@ fn scale_all<const N: usize>(a: &mut [[f64; N]; N], s: f64) {
         for x in row.iter_mut() {
             *x *= s;
         }
-    }
-}
-
-#[inline]
-fn range_factor(amax: f64) -> f64 {
-    if amax > BIG {
-        let e = ((amax.to_bits() >> 52) & 0x7ff) as i32 - 1023;
-        pow2(300 - e)
-    } else if amax < SMALL && amax > 0.0 {
-        let e = if amax < f64::MIN_POSITIVE {
-            -1023
-        } else {
-            ((amax.to_bits() >> 52) & 0x7ff) as i32 - 1023
-        };
-        pow2(-300 - e)
-    } else {
-        1.0
     }
 }
 

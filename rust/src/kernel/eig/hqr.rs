@@ -42,20 +42,20 @@ impl std::fmt::Display for NoConvergence {
 impl std::error::Error for NoConvergence {}
 
 /// QR sweeps allowed per matrix dimension (EISPACK hqr uses 30*n in total).
-const SWEEPS_PER_N: usize = 30;
+pub(super) const SWEEPS_PER_N: usize = 30;
 
-const ULP: f64 = f64::EPSILON;
+pub(super) const ULP: f64 = f64::EPSILON;
 /// Unscaled first-column / reflector quantities inside these bounds are used
 /// as is: no overflow has occurred and underflow cannot have cost relative accuracy.
-const V_LO: f64 = f64::from_bits((1023u64 - 500) << 52); // 2^-500
-const V_HI: f64 = f64::from_bits((1023u64 + 500) << 52); // 2^500
-const SS_LO: f64 = f64::from_bits((1023u64 - 960) << 52); // 2^-960
-const SS_HI: f64 = f64::from_bits((1023u64 + 960) << 52); // 2^960
+pub(super) const V_LO: f64 = f64::from_bits((1023u64 - 500) << 52); // 2^-500
+pub(super) const V_HI: f64 = f64::from_bits((1023u64 + 500) << 52); // 2^500
+pub(super) const SS_LO: f64 = f64::from_bits((1023u64 - 960) << 52); // 2^-960
+pub(super) const SS_HI: f64 = f64::from_bits((1023u64 + 960) << 52); // 2^960
 /// Rescale the (balanced) matrix if its largest entry leaves [SMALL, BIG]:
 /// within that range products of two entries and sums of N of them stay finite
 /// and normal, so the unguarded arithmetic of the QR sweep is safe.
-const BIG: f64 = f64::from_bits((1023u64 + 300) << 52); // 2^300
-const SMALL: f64 = f64::from_bits((1023u64 - 300) << 52); // 2^-300
+pub(super) const BIG: f64 = f64::from_bits((1023u64 + 300) << 52); // 2^300
+pub(super) const SMALL: f64 = f64::from_bits((1023u64 - 300) << 52); // 2^-300
 /// Range of |u|^2 for the closed-form next bulge (see the sweep).
 const AN_LO: f64 = f64::from_bits((1023u64 - 400) << 52); // 2^-400
 const AN_HI: f64 = f64::from_bits((1023u64 + 600) << 52); // 2^600
@@ -107,7 +107,7 @@ pub fn eigvals_dyn(
 
 /// 2^k for |k| <= 1000 (normal range), exact.
 #[inline]
-fn pow2(k: i32) -> f64 {
+pub(super) fn pow2(k: i32) -> f64 {
     f64::from_bits(((1023 + k) as u64) << 52)
 }
 
@@ -145,7 +145,7 @@ fn scale_all<M: SqMat>(a: &mut M, s: f64) {
 /// Power-of-two factor `f` such that `amax * f` lies in [SMALL, BIG]
 /// (1 when it already does, or when amax == 0).
 #[inline]
-fn range_factor(amax: f64) -> f64 {
+pub(super) fn range_factor(amax: f64) -> f64 {
     if amax > BIG {
         // exponent of amax is at most 1023, so 2^(300 - e) >= 2^-723 is normal.
         let e = ((amax.to_bits() >> 52) & 0x7ff) as i32 - 1023;
