@@ -56,12 +56,32 @@ pub fn roots_py<'py>(py: Python<'py>, params: PyReadonlyArray1<'py, f64>) -> PyR
     Ok((f.into_pyarray(py), s.into_pyarray(py)))
 }
 
-type ModeArrays<'py> = (
+pub(super) type ModeArrays<'py> = (
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray2<f64>>,
     Bound<'py, PyArray2<f64>>,
 );
+
+/// `(f_hz, sigma, shape_re, shape_im)` from `(f_hz, sigma, shape)` per mode, any model.
+pub(super) fn mode_arrays<'py, 'm>(
+    py: Python<'py>,
+    modes: impl Iterator<Item = (f64, f64, &'m [faer::c64])>,
+) -> PyResult<ModeArrays<'py>> {
+    let (mut f, mut s, mut re, mut im) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    for (fk, sk, shape) in modes {
+        f.push(fk);
+        s.push(sk);
+        re.push(shape.iter().map(|c| c.re).collect::<Vec<f64>>());
+        im.push(shape.iter().map(|c| c.im).collect::<Vec<f64>>());
+    }
+    Ok((
+        f.into_pyarray(py),
+        s.into_pyarray(py),
+        PyArray2::from_vec2(py, &re)?,
+        PyArray2::from_vec2(py, &im)?,
+    ))
+}
 
 /// `(f_hz, sigma, shape_re, shape_im)`; `shape[k, i]` is DOF `i` of mode `k`.
 #[pyfunction(name = "modes")]
@@ -71,22 +91,7 @@ pub fn modes_py<'py>(
 ) -> PyResult<ModeArrays<'py>> {
     let p = params_from(py, &params)?;
     let modes = clutch_modes(&p).map_err(|_| no_convergence(py))?;
-    let f: Vec<f64> = modes.iter().map(|m| m.f_hz).collect();
-    let s: Vec<f64> = modes.iter().map(|m| m.sigma).collect();
-    let re: Vec<Vec<f64>> = modes
-        .iter()
-        .map(|m| m.shape.iter().map(|c| c.re).collect())
-        .collect();
-    let im: Vec<Vec<f64>> = modes
-        .iter()
-        .map(|m| m.shape.iter().map(|c| c.im).collect())
-        .collect();
-    Ok((
-        f.into_pyarray(py),
-        s.into_pyarray(py),
-        PyArray2::from_vec2(py, &re)?,
-        PyArray2::from_vec2(py, &im)?,
-    ))
+    mode_arrays(py, modes.iter().map(|m| (m.f_hz, m.sigma, &m.shape[..])))
 }
 
 /// `(m, m_f, I_x, I_y, r)` of one point.

@@ -3,14 +3,15 @@
 //! GIL-free loop as the clutch. The parameter vector is the named parameters in order; the
 //! Python class `eekrs.LinearModel` owns names, defaults and validation.
 
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1};
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use super::arrays::{mode_arrays, ModeArrays};
 use super::errors::to_pyerr;
-use super::run::{axes_of, interruptible};
+use super::run::sweep_source;
 use crate::kernel::linear::LinearModel;
-use crate::kernel::sweep::{Grid, Model, Scattered};
+use crate::kernel::sweep::Model;
 use crate::kernel::KernelError;
 
 #[pyclass(name = "LinearKernel", module = "eekrs", frozen)]
@@ -44,13 +45,6 @@ impl PyLinearKernel {
 }
 
 type RootArrays<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, bool);
-
-type ModeArrays<'py> = (
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray2<f64>>,
-    Bound<'py, PyArray2<f64>>,
-);
 
 #[pymethods]
 impl PyLinearKernel {
@@ -123,22 +117,7 @@ impl PyLinearKernel {
             .inner
             .modes(&p)
             .map_err(|_| to_pyerr(py, KernelError::NoConvergence { point: 0 }))?;
-        let f: Vec<f64> = modes.iter().map(|m| m.f_hz).collect();
-        let s: Vec<f64> = modes.iter().map(|m| m.sigma).collect();
-        let re: Vec<Vec<f64>> = modes
-            .iter()
-            .map(|m| m.shape.iter().map(|c| c.re).collect())
-            .collect();
-        let im: Vec<Vec<f64>> = modes
-            .iter()
-            .map(|m| m.shape.iter().map(|c| c.im).collect())
-            .collect();
-        Ok((
-            f.into_pyarray(py),
-            s.into_pyarray(py),
-            PyArray2::from_vec2(py, &re)?,
-            PyArray2::from_vec2(py, &im)?,
-        ))
+        mode_arrays(py, modes.iter().map(|m| (m.f_hz, m.sigma, &m.shape[..])))
     }
 
     /// Points `start..start+count` of the cartesian grid (last axis fastest).
@@ -154,9 +133,17 @@ impl PyLinearKernel {
         long: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
         let base = self.base(py, &base)?;
-        let axes = axes_of(&slots, &values)?;
-        let grid = Grid::new(&base, axes).map_err(|e| to_pyerr(py, e))?;
-        interruptible(py, &self.inner, &grid, start, count, long)
+        sweep_source(
+            py,
+            &self.inner,
+            &base,
+            &slots,
+            &values,
+            start,
+            count,
+            long,
+            true,
+        )
     }
 
     /// Points `start..start+count` of equal-length columns.
@@ -172,9 +159,17 @@ impl PyLinearKernel {
         long: bool,
     ) -> PyResult<Bound<'py, PyDict>> {
         let base = self.base(py, &base)?;
-        let cols = axes_of(&slots, &values)?;
-        let src = Scattered::new(&base, cols).map_err(|e| to_pyerr(py, e))?;
-        interruptible(py, &self.inner, &src, start, count, long)
+        sweep_source(
+            py,
+            &self.inner,
+            &base,
+            &slots,
+            &values,
+            start,
+            count,
+            long,
+            false,
+        )
     }
 }
 

@@ -157,6 +157,30 @@ pub(super) fn axes_of<'a>(
         .collect()
 }
 
+/// Points `start..start+count` of `model` over a cartesian grid of the axes (`grid`, last
+/// axis fastest) or over equal-length columns, as the columns of [`interruptible`].
+#[allow(clippy::too_many_arguments)]
+pub(super) fn sweep_source<'py, Mo: Model>(
+    py: Python<'py>,
+    model: &Mo,
+    base: &[f64],
+    slots: &[usize],
+    values: &[PyReadonlyArray1<'py, f64>],
+    start: u64,
+    count: u64,
+    long: bool,
+    grid: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let axes = axes_of(slots, values)?;
+    if grid {
+        let src = Grid::new(base, axes).map_err(|e| to_pyerr(py, e))?;
+        interruptible(py, model, &src, start, count, long)
+    } else {
+        let src = Scattered::new(base, axes).map_err(|e| to_pyerr(py, e))?;
+        interruptible(py, model, &src, start, count, long)
+    }
+}
+
 /// Points `start..start+count` of the cartesian grid (last axis fastest), as the columns
 /// of [`interruptible`].
 #[pyfunction(name = "sweep_grid")]
@@ -170,9 +194,17 @@ pub fn sweep_grid_py<'py>(
     long: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let base = base_of(py, &base)?;
-    let axes = axes_of(&slots, &values)?;
-    let grid = Grid::new(&base, axes).map_err(|e| to_pyerr(py, e))?;
-    interruptible(py, &ClutchModel, &grid, start, count, long)
+    sweep_source(
+        py,
+        &ClutchModel,
+        &base,
+        &slots,
+        &values,
+        start,
+        count,
+        long,
+        true,
+    )
 }
 
 /// Points `start..start+count` of equal-length columns.
@@ -187,9 +219,17 @@ pub fn evaluate_points_py<'py>(
     long: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let base = base_of(py, &base)?;
-    let cols = axes_of(&slots, &values)?;
-    let src = Scattered::new(&base, cols).map_err(|e| to_pyerr(py, e))?;
-    interruptible(py, &ClutchModel, &src, start, count, long)
+    sweep_source(
+        py,
+        &ClutchModel,
+        &base,
+        &slots,
+        &values,
+        start,
+        count,
+        long,
+        false,
+    )
 }
 
 /// Threads in the sweep pool (`RAYON_NUM_THREADS`, else the core count).
