@@ -25,7 +25,15 @@ pub fn csqrt(a: f64, b: f64) -> (f64, f64) {
     if a == 0.0 && b == 0.0 {
         return (0.0, b);
     }
-    let t = ((a.abs() + a.hypot(b)) * 0.5).sqrt();
+    // |a + ib| by the plain formula where a^2 + b^2 can neither overflow nor lose digits to
+    // underflow (a few times faster than libm's hypot); hypot outside that range.
+    let m = a.abs().max(b.abs());
+    let r = if (1e-150..=1e150).contains(&m) {
+        (a * a + b * b).sqrt()
+    } else {
+        a.hypot(b)
+    };
+    let t = ((a.abs() + r) * 0.5).sqrt();
     if a >= 0.0 {
         (t, b / (2.0 * t))
     } else {

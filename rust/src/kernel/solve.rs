@@ -1,12 +1,13 @@
 //! The reported roots of clutch points: matrices built straight into fixed-size arrays and
-//! solved eight at a time by the batched QR ([`super::eig::batch`]).
+//! solved 8 or 16 at a time (AVX2 or AVX-512) by the batched QR ([`super::eig::batch`]).
 //!
 //! Undamped: eigenvalues `nu` of `M^-1/2 K M^-1/2` (6x6) then `lambda = sqrt(-nu)` as in
 //! [`super::roots`]. Damped (`alpha` or `beta` nonzero): the 12x12 first-order matrix of
 //! [`super::clutch::first_order_damped`], roots with `Im > 0`.
 
 use super::clutch::{first_order_damped, scaled_stiffness};
-use super::eig::{batch, NoConvergence};
+use super::eig::batch::{self, Path};
+use super::eig::NoConvergence;
 use super::params::{ClutchParams, NPARAM};
 use super::roots::{report_first_order, report_undamped};
 
@@ -21,7 +22,7 @@ pub fn clutch_roots(
     sigma: &mut [f64],
 ) -> Result<(), NoConvergence> {
     let mut ok = [false];
-    solve_group(std::slice::from_ref(p), f_hz, sigma, &mut ok);
+    clutch_roots_on(Path::best(), std::slice::from_ref(p), f_hz, sigma, &mut ok);
     if ok[0] {
         Ok(())
     } else {
@@ -29,31 +30,86 @@ pub fn clutch_roots(
     }
 }
 
-/// Points solved together by the batched QR ([`super::eig::batch`]).
+/// Matrices per batched call on the AVX-512 path (two 512-bit registers per entry).
+pub const LANES_AVX512: usize = 16;
+/// Matrices per batched call on the AVX2 and portable paths.
 pub const LANES: usize = 8;
 
-/// The reported roots of `ok.len()` clutch points (flat parameter vectors back to back in
-/// `ps`), eight at a time through the batched solver. Each point's result is the same
-/// whatever its neighbours are, so grouping never changes the output.
+/// Roots of `ok.len()` points whose parameter vectors lie back to back in `ps`
+/// (`NPARAM` each), solved in groups on the fastest code path of this CPU.
+/// A point's result does not depend on its neighbours in the group.
 pub fn clutch_roots_many(ps: &[f64], f_hz: &mut [f64], sigma: &mut [f64], ok: &mut [bool]) {
+    let path = Path::best();
+    if path == Path::Avx512 {
+        many_flat::<LANES_AVX512>(path, ps, f_hz, sigma, ok);
+    } else {
+        many_flat::<LANES>(path, ps, f_hz, sigma, ok);
+    }
+}
+
+fn many_flat<const L: usize>(
+    path: Path,
+    ps: &[f64],
+    f: &mut [f64],
+    s: &mut [f64],
+    ok: &mut [bool],
+) {
     let n = ok.len();
     let mut start = 0;
     while start < n {
-        let k = LANES.min(n - start);
-        let mut group = [ClutchParams::from_array_unchecked(&[f64::NAN; NPARAM]); LANES];
+        let k = L.min(n - start);
+        let mut group = [ClutchParams::from_array_unchecked(&[f64::NAN; NPARAM]); L];
         for (i, g) in group.iter_mut().take(k).enumerate() {
             let j = (start + i) * NPARAM;
             if let Ok(v) = <&[f64; NPARAM]>::try_from(&ps[j..j + NPARAM]) {
                 *g = ClutchParams::from_array_unchecked(v);
             }
         }
-        solve_group(
+        let (a, b) = (start, start + k);
+        solve_group::<L>(
+            path,
             &group[..k],
-            &mut f_hz[start * 6..(start + k) * 6],
-            &mut sigma[start * 6..(start + k) * 6],
-            &mut ok[start..start + k],
+            &mut f[a * 6..b * 6],
+            &mut s[a * 6..b * 6],
+            &mut ok[a..b],
         );
         start += k;
+    }
+}
+
+/// [`clutch_roots_many`] for parsed parameters on a chosen solver path (tests and
+/// benchmarks pin each path; results agree to rounding across paths, and are bit-identical
+/// between [`Path::Avx2`] and [`Path::Avx512`], which run the same FMA arithmetic).
+pub fn clutch_roots_on(
+    path: Path,
+    ps: &[ClutchParams],
+    f_hz: &mut [f64],
+    sigma: &mut [f64],
+    ok: &mut [bool],
+) {
+    if path == Path::Avx512 && path.available() {
+        groups::<LANES_AVX512>(path, ps, f_hz, sigma, ok);
+    } else {
+        groups::<LANES>(path, ps, f_hz, sigma, ok);
+    }
+}
+
+fn groups<const L: usize>(
+    path: Path,
+    ps: &[ClutchParams],
+    f: &mut [f64],
+    s: &mut [f64],
+    ok: &mut [bool],
+) {
+    for (i, g) in ps.chunks(L).enumerate() {
+        let (a, b) = (i * L, i * L + g.len());
+        solve_group::<L>(
+            path,
+            g,
+            &mut f[a * 6..b * 6],
+            &mut s[a * 6..b * 6],
+            &mut ok[a..b],
+        );
     }
 }
 
@@ -61,17 +117,23 @@ fn all_finite(f: &[f64], s: &[f64]) -> bool {
     f.iter().chain(s).all(|x| x.is_finite())
 }
 
-/// At most [`LANES`] points: all undamped (6x6) or all damped (12x12) in one batched call,
+/// At most `L` points: all undamped (6x6) or all damped (12x12) in one batched call,
 /// a mixed group point by point.
-fn solve_group(group: &[ClutchParams], f: &mut [f64], s: &mut [f64], ok: &mut [bool]) {
+fn solve_group<const L: usize>(
+    path: Path,
+    group: &[ClutchParams],
+    f: &mut [f64],
+    s: &mut [f64],
+    ok: &mut [bool],
+) {
     let k = group.len();
     if group.iter().all(|p| !p.is_damped()) {
-        let mut a = [[[0.0; 6]; 6]; LANES];
+        let mut a = [[[0.0; 6]; 6]; L];
         for (lane, p) in group.iter().enumerate() {
             scaled_stiffness(p, &mut a[lane]);
         }
-        let (mut re, mut im, mut good) = ([[0.0; 6]; LANES], [[0.0; 6]; LANES], [false; LANES]);
-        batch::eigvals_batch::<6, LANES>(&mut a, &mut re, &mut im, &mut good);
+        let (mut re, mut im, mut good) = ([[0.0; 6]; L], [[0.0; 6]; L], [false; L]);
+        batch::eigvals_batch_on::<6, L>(path, &mut a, &mut re, &mut im, &mut good);
         for i in 0..k {
             report_undamped(
                 &re[i],
@@ -79,16 +141,15 @@ fn solve_group(group: &[ClutchParams], f: &mut [f64], s: &mut [f64], ok: &mut [b
                 &mut f[i * 6..(i + 1) * 6],
                 &mut s[i * 6..(i + 1) * 6],
             );
-            // an eigenvalue that overflowed is not a result
             ok[i] = good[i] && all_finite(&f[i * 6..(i + 1) * 6], &s[i * 6..(i + 1) * 6]);
         }
     } else if group.iter().all(|p| p.is_damped()) {
-        let mut a = [[[0.0; 12]; 12]; LANES];
+        let mut a = [[[0.0; 12]; 12]; L];
         for (lane, p) in group.iter().enumerate() {
             first_order_damped(p, &mut a[lane]);
         }
-        let (mut re, mut im, mut good) = ([[0.0; 12]; LANES], [[0.0; 12]; LANES], [false; LANES]);
-        batch::eigvals_batch::<12, LANES>(&mut a, &mut re, &mut im, &mut good);
+        let (mut re, mut im, mut good) = ([[0.0; 12]; L], [[0.0; 12]; L], [false; L]);
+        batch::eigvals_batch_on::<12, L>(path, &mut a, &mut re, &mut im, &mut good);
         for i in 0..k {
             report_first_order(
                 &re[i],
@@ -96,12 +157,12 @@ fn solve_group(group: &[ClutchParams], f: &mut [f64], s: &mut [f64], ok: &mut [b
                 &mut f[i * 6..(i + 1) * 6],
                 &mut s[i * 6..(i + 1) * 6],
             );
-            // an eigenvalue that overflowed is not a result
             ok[i] = good[i] && all_finite(&f[i * 6..(i + 1) * 6], &s[i * 6..(i + 1) * 6]);
         }
     } else {
         for (i, p) in group.iter().enumerate() {
-            solve_group(
+            solve_group::<L>(
+                path,
                 std::slice::from_ref(p),
                 &mut f[i * 6..(i + 1) * 6],
                 &mut s[i * 6..(i + 1) * 6],
@@ -115,6 +176,7 @@ fn solve_group(group: &[ClutchParams], f: &mut [f64], s: &mut [f64], ok: &mut [b
 mod tests {
     use super::*;
     use crate::kernel::clutch::{matrices, tests::sample};
+    use crate::kernel::eig::batch::Path;
     use crate::kernel::modes::clutch_modes;
     use crate::kernel::roots::STABILITY_RTOL;
     use faer::c64;
@@ -259,6 +321,55 @@ mod tests {
         let (f, _, ok) = run_owned(&ClutchModel, &src, 0, 3).unwrap();
         assert_eq!(ok, vec![true, false, true]);
         assert!(f[6..12].iter().all(|x| x.is_nan()) && f[..6].iter().all(|x| x.is_finite()));
+    }
+
+    /// Every solver path gives the same clutch roots (AVX2 and AVX-512 bit for bit; the
+    /// portable path to rounding, which near a coalescence is ~sqrt(eps) |lambda|), on a
+    /// grid through the flutter boundary, for undamped and damped points.
+    #[test]
+    fn every_path_agrees_on_clutch_points() {
+        let mut pts = Vec::new();
+        for i in 0..40 {
+            for j in 0..5 {
+                let mu = 0.6 * i as f64 / 39.0;
+                let p = ClutchParams {
+                    mu,
+                    k_f: 1e6 * 10f64.powi(j),
+                    ..sample()
+                };
+                pts.push(p);
+                pts.push(ClutchParams { beta: 1e-5, ..p });
+            }
+        }
+        let n = pts.len();
+        let run = |path: Path| {
+            let (mut f, mut s, mut ok) = (vec![0.0; 6 * n], vec![0.0; 6 * n], vec![false; n]);
+            clutch_roots_on(path, &pts, &mut f, &mut s, &mut ok);
+            assert!(ok.iter().all(|&x| x), "{path:?}");
+            (f, s)
+        };
+        let (f0, s0) = run(Path::Portable);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for path in [Path::Avx2, Path::Avx512] {
+            if !path.available() {
+                continue;
+            }
+            let (f, s) = run(path);
+            for k in 0..6 * n {
+                let lam = (2.0 * std::f64::consts::PI * f0[k]).hypot(s0[k]);
+                let d = (2.0 * std::f64::consts::PI * (f[k] - f0[k])).hypot(s[k] - s0[k]);
+                assert!(
+                    d <= 1e-7 * lam,
+                    "{path:?} point {}: {d:e} vs |lambda| {lam:e}",
+                    k / 6
+                );
+            }
+            if path == Path::Avx512 && Path::Avx2.available() {
+                let (f2, s2) = run(Path::Avx2);
+                assert_eq!(bits(&f), bits(&f2));
+                assert_eq!(bits(&s), bits(&s2));
+            }
+        }
     }
 
     fn arb_params() -> impl Strategy<Value = ClutchParams> {

@@ -6,6 +6,7 @@ use pyo3::prelude::*;
 
 use super::arrays::params_from;
 use super::errors::to_pyerr;
+use super::run::alloc;
 use crate::kernel::time::{
     check_grid, check_steps, ContactModel, ContactStepper, LinearStepper, TimeError,
 };
@@ -38,18 +39,6 @@ fn vec6(py: Python<'_>, name: &str, a: &PyReadonlyArray1<'_, f64>) -> PyResult<[
     })
 }
 
-fn alloc<T: Clone>(py: Python<'_>, n: usize, v: T) -> PyResult<Vec<T>> {
-    let mut out = Vec::new();
-    out.try_reserve_exact(n).map_err(|_| {
-        to_pyerr(
-            py,
-            KernelError::TooLarge(format!("cannot allocate {n} samples")),
-        )
-    })?;
-    out.resize(n, v);
-    Ok(out)
-}
-
 fn rows<'py>(py: Python<'py>, out: Vec<f64>, n: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
     out.into_pyarray(py).reshape([n, 6])
 }
@@ -69,7 +58,7 @@ pub fn linear_response_py<'py>(
     check_grid(dt, n).map_err(|e| time_err(py, e))?;
     let n = n as usize;
     let mut st = LinearStepper::new(&p, &x0, &v0, dt).map_err(|e| time_err(py, e))?;
-    let mut out = alloc(py, 6 * n, 0.0)?;
+    let mut out = alloc::<f64>(py, 6 * n)?;
     for chunk in out.chunks_mut(6 * CHUNK_STEPS) {
         py.detach(|| st.fill(chunk)).map_err(|e| time_err(py, e))?;
         py.check_signals()?;
@@ -107,8 +96,8 @@ pub fn contact_response_py<'py>(
     let (xs, nbar) = (model.x_static.to_vec(), model.nbar.to_vec());
     let mut st = ContactStepper::new(model, &x0, &v0, dt, substeps).map_err(|e| time_err(py, e))?;
     let n = n as usize;
-    let mut out = alloc(py, 6 * n, 0.0)?;
-    let mut contact = alloc(py, n, 0u8)?;
+    let mut out = alloc::<f64>(py, 6 * n)?;
+    let mut contact = alloc::<u8>(py, n)?;
     let per = (CHUNK_STEPS / substeps.max(1) as usize).max(1);
     for (chunk, c) in out.chunks_mut(6 * per).zip(contact.chunks_mut(per)) {
         py.detach(|| st.fill(chunk, c))

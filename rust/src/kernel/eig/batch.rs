@@ -62,21 +62,94 @@ pub fn eigvals_batch<const N: usize, const L: usize>(
     im: &mut [[f64; N]; L],
     ok: &mut [bool; L],
 ) {
+    eigvals_batch_on(Path::best(), a, re, im, ok);
+}
+
+/// A code path of the batched solver. All paths run the same algorithm; they differ in
+/// the instruction set the compiler may use (and FMA contracts rounding, so the FMA paths
+/// agree with [`Path::Portable`] to rounding, not bit for bit).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Path {
+    /// Baseline x86-64 / any target: no FMA, auto-vectorised for the build target.
+    Portable,
+    /// AVX2 + FMA (256-bit vectors).
+    Avx2,
+    /// AVX-512F/VL + FMA (512-bit vectors: one register holds 8 lanes).
+    Avx512,
+}
+
+impl Path {
+    /// Whether this CPU can run the path.
+    pub fn available(self) -> bool {
+        match self {
+            Path::Portable => true,
+            #[cfg(target_arch = "x86_64")]
+            Path::Avx2 => {
+                std::arch::is_x86_feature_detected!("avx2")
+                    && std::arch::is_x86_feature_detected!("fma")
+            }
+            #[cfg(target_arch = "x86_64")]
+            Path::Avx512 => {
+                Path::Avx2.available()
+                    && std::arch::is_x86_feature_detected!("avx512f")
+                    && std::arch::is_x86_feature_detected!("avx512vl")
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+
+    /// The fastest available path (`cargo bench --bench eig_batch` decides the order).
+    pub fn best() -> Path {
+        PATH_ORDER
+            .iter()
+            .copied()
+            .find(|p| p.available())
+            .unwrap_or(Path::Portable)
+    }
+}
+
+/// Preference order of the run-time dispatch.
+const PATH_ORDER: [Path; 3] = [Path::Avx512, Path::Avx2, Path::Portable];
+
+/// [`eigvals_batch`] on a chosen code path; an unavailable path falls back to
+/// [`Path::Portable`] (never executes instructions the CPU lacks).
+pub fn eigvals_batch_on<const N: usize, const L: usize>(
+    path: Path,
+    a: &mut [[[f64; N]; N]; L],
+    re: &mut [[f64; N]; L],
+    im: &mut [[f64; N]; L],
+    ok: &mut [bool; L],
+) {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-        {
-            // SAFETY: the CPU supports AVX2 and FMA (checked just above).
-            unsafe { batch_avx2::<N, L>(a, re, im, ok) };
+        if path != Path::Portable && path.available() {
+            match path {
+                // SAFETY: `available()` checked the CPU features the functions enable.
+                Path::Avx512 => unsafe { batch_avx512::<N, L>(a, re, im, ok) },
+                _ => unsafe { batch_avx2::<N, L>(a, re, im, ok) },
+            }
             return;
         }
     }
+    let _ = path;
     batch_core::<N, L, false>(a, re, im, ok);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn batch_avx2<const N: usize, const L: usize>(
+    a: &mut [[[f64; N]; N]; L],
+    re: &mut [[f64; N]; L],
+    im: &mut [[f64; N]; L],
+    ok: &mut [bool; L],
+) {
+    batch_core::<N, L, true>(a, re, im, ok);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+fn batch_avx512<const N: usize, const L: usize>(
     a: &mut [[[f64; N]; N]; L],
     re: &mut [[f64; N]; L],
     im: &mut [[f64; N]; L],
@@ -104,7 +177,7 @@ pub fn eigvals_batch_portable<const N: usize, const L: usize>(
     im: &mut [[f64; N]; L],
     ok: &mut [bool; L],
 ) {
-    batch_core::<N, L, false>(a, re, im, ok);
+    eigvals_batch_on(Path::Portable, a, re, im, ok);
 }
 
 #[inline(always)]

@@ -64,56 +64,94 @@ fn scalar<const N: usize>(a: &[[f64; N]; N]) -> Option<Vec<C>> {
     Some(re.iter().zip(im.iter()).map(|(&r, &i)| (r, i)).collect())
 }
 
-/// Runs `mats` through the batch solver in groups of `L` (both code paths) and
-/// compares every lane with the scalar solver. Returns the worst disagreement.
+/// Every code path this CPU can run, the portable one first.
+fn paths() -> Vec<Path> {
+    [Path::Portable, Path::Avx2, Path::Avx512]
+        .into_iter()
+        .filter(|p| p.available())
+        .collect()
+}
+
+/// Runs `mats` through the batch solver in groups of `L` on every available code path
+/// and compares every lane with the scalar solver (and the paths with each other: AVX2
+/// and AVX-512 run the same FMA arithmetic, so they must agree bit for bit). Returns the
+/// worst disagreement with the scalar solver.
 fn compare<const N: usize, const L: usize>(mats: &[[[f64; N]; N]], tol: f64) -> f64 {
     let mut worst = 0.0f64;
     for chunk in mats.chunks(L) {
-        let mut a = [[[0.0; N]; N]; L];
+        let mut a0 = [[[0.0; N]; N]; L];
         for (p, m) in chunk.iter().enumerate() {
-            a[p] = *m;
+            a0[p] = *m;
         }
-        let mut a2 = a;
-        let (mut re, mut im, mut ok) = ([[0.0; N]; L], [[0.0; N]; L], [false; L]);
-        eigvals_batch(&mut a, &mut re, &mut im, &mut ok);
-        let (mut re2, mut im2, mut ok2) = ([[0.0; N]; L], [[0.0; N]; L], [false; L]);
-        eigvals_batch_portable(&mut a2, &mut re2, &mut im2, &mut ok2);
-        assert_eq!(ok, ok2);
-        for p in 0..chunk.len() {
-            if ok[p] {
-                let x: Vec<C> = (0..N).map(|k| (re[p][k], im[p][k])).collect();
-                let y: Vec<C> = (0..N).map(|k| (re2[p][k], im2[p][k])).collect();
-                let d = disagreement(&x, &y);
-                assert!(d <= tol, "dispatch and portable paths differ by {d:e}");
-            }
-            let mut want = scalar(&chunk[p]);
-            if want.is_none() && ok[p] {
-                // The scalar path gave up (it has failure cases of its own, e.g.
-                // some matrices with entries ~1e33): check against nalgebra.
-                want = Some(reference(&chunk[p]));
-                SCALAR_FAILED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-            }
-            assert_eq!(ok[p], want.is_some(), "ok flag differs for {:?}", chunk[p]);
-            if let Some(w) = want {
-                let got: Vec<C> = (0..N).map(|k| (re[p][k], im[p][k])).collect();
-                assert!(got.iter().all(|z| z.0.is_finite() && z.1.is_finite()));
-                // conjugate pairs exact, as in the scalar path
-                for k in 0..N {
-                    if im[p][k] > 0.0 {
-                        assert!(k + 1 < N && re[p][k + 1] == re[p][k] && im[p][k + 1] == -im[p][k]);
-                    }
+        let runs: Vec<_> = paths()
+            .into_iter()
+            .map(|path| {
+                let mut a = a0;
+                let (mut re, mut im, mut ok) = ([[0.0; N]; L], [[0.0; N]; L], [false; L]);
+                eigvals_batch_on(path, &mut a, &mut re, &mut im, &mut ok);
+                (path, re, im, ok)
+            })
+            .collect();
+        let (_, re2, im2, ok2) = runs[0];
+        for &(path, re, im, ok) in &runs[1..] {
+            assert_eq!(ok, ok2, "{path:?}");
+            for p in 0..chunk.len() {
+                if ok[p] {
+                    let x: Vec<C> = (0..N).map(|k| (re[p][k], im[p][k])).collect();
+                    let y: Vec<C> = (0..N).map(|k| (re2[p][k], im2[p][k])).collect();
+                    let d = disagreement(&x, &y);
+                    assert!(d <= tol, "{path:?} and portable paths differ by {d:e}");
                 }
-                let d = disagreement(&w, &got);
-                assert!(
-                    d <= tol,
-                    "disagreement {d:e} > {tol:e} for {:?}\n{w:?}\n{got:?}",
-                    chunk[p]
-                );
-                worst = worst.max(d);
+            }
+        }
+        if let [.., (_, re_a, im_a, _), (Path::Avx512, re_b, im_b, _)] = runs.as_slice() {
+            let bits = |x: &[[f64; N]; L]| x.map(|r| r.map(f64::to_bits));
+            assert_eq!(bits(re_a), bits(re_b), "AVX2 and AVX-512 differ");
+            assert_eq!(bits(im_a), bits(im_b), "AVX2 and AVX-512 differ");
+        }
+        for &(path, re, im, ok) in &runs {
+            for p in 0..chunk.len() {
+                check_lane(&chunk[p], path, &re[p], &im[p], ok[p], tol, &mut worst);
             }
         }
     }
     worst
+}
+
+/// One lane of one path against the scalar solver (nalgebra where the scalar one fails).
+fn check_lane<const N: usize>(
+    a: &[[f64; N]; N],
+    path: Path,
+    re: &[f64; N],
+    im: &[f64; N],
+    ok: bool,
+    tol: f64,
+    worst: &mut f64,
+) {
+    let mut want = scalar(a);
+    if want.is_none() && ok {
+        // The scalar path gave up (it has failure cases of its own, e.g.
+        // some matrices with entries ~1e36): check against nalgebra.
+        want = Some(reference(a));
+        SCALAR_FAILED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    }
+    assert_eq!(ok, want.is_some(), "{path:?}: ok flag differs for {a:?}");
+    if let Some(w) = want {
+        let got: Vec<C> = (0..N).map(|k| (re[k], im[k])).collect();
+        assert!(got.iter().all(|z| z.0.is_finite() && z.1.is_finite()));
+        // conjugate pairs exact, as in the scalar path
+        for k in 0..N {
+            if im[k] > 0.0 {
+                assert!(k + 1 < N && re[k + 1] == re[k] && im[k + 1] == -im[k]);
+            }
+        }
+        let d = disagreement(&w, &got);
+        assert!(
+            d <= tol,
+            "{path:?}: disagreement {d:e} > {tol:e} for {a:?}\n{w:?}\n{got:?}"
+        );
+        *worst = worst.max(d);
+    }
 }
 
 fn random<const N: usize>(r: &mut Rng, n: usize) -> Vec<[[f64; N]; N]> {
@@ -225,11 +263,13 @@ fn agrees_with_scalar_random() {
     let w6 = compare::<6, 4>(&random::<6>(&mut r, 4000), 1e-11);
     let w6b = compare::<6, 8>(&random::<6>(&mut r, 2000), 1e-11);
     let w6c = compare::<6, 2>(&random::<6>(&mut r, 1000), 1e-11);
+    let w6d = compare::<6, 16>(&random::<6>(&mut r, 2000), 1e-11);
+    let w12b = compare::<12, 16>(&random::<12>(&mut r, 1000), 1e-11);
     let w12 = compare::<12, 4>(&random::<12>(&mut r, 2000), 1e-11);
     let w3 = compare::<3, 4>(&random::<3>(&mut r, 1000), 1e-11);
     let w1 = compare::<1, 4>(&random::<1>(&mut r, 100), 0.0);
     let w2 = compare::<2, 4>(&random::<2>(&mut r, 100), 0.0);
-    println!("random: max rel disagreement N=6 {w6:e} {w6b:e} {w6c:e}, N=12 {w12:e}, N=3 {w3:e} {w1} {w2}");
+    println!("random: max rel disagreement N=6 {w6:e} {w6b:e} {w6c:e} {w6d:e}, N=12 {w12:e} {w12b:e}, N=3 {w3:e} {w1} {w2}; paths {:?}", paths());
 }
 
 #[test]
@@ -239,8 +279,10 @@ fn agrees_with_scalar_adversarial() {
     // both solvers are backward stable, so they agree to that order.
     let w6 = compare::<6, 4>(&adversarial::<6>(&mut r), 1e-4);
     let w12 = compare::<12, 4>(&adversarial::<12>(&mut r), 1e-4);
+    let w6b = compare::<6, 16>(&adversarial::<6>(&mut r), 1e-4);
+    let w12b = compare::<12, 16>(&adversarial::<12>(&mut r), 1e-4);
     println!(
-        "adversarial: max rel disagreement N=6 {w6:e}, N=12 {w12:e}; scalar failures checked against nalgebra: {}",
+        "adversarial: max rel disagreement N=6 {w6:e} {w6b:e}, N=12 {w12:e} {w12b:e}; scalar failures checked against nalgebra: {}",
         SCALAR_FAILED.load(std::sync::atomic::Ordering::Relaxed)
     );
 }
