@@ -80,6 +80,125 @@ pub fn report_undamped(nu_re: &[f64], nu_im: &[f64], f_hz: &mut [f64], sigma: &m
     sort_modes(f_hz, sigma);
 }
 
+/// [`report_undamped`] for the first `k` of `L` lanes of six eigenvalues each (the batched
+/// solver's output), written to `f_hz[6 p..6 p + 6]`, `sigma[..]` of lane `p`; bit for bit
+/// the same values, computed across lanes without branches (so the loops vectorise) and
+/// sorted by a 12-comparator sorting network instead of insertion sort. A lane with an
+/// eigenvalue outside `1e-150..1e150` in magnitude goes through [`report_undamped`]
+/// (overflow-safe `hypot`).
+pub fn report_undamped_lanes<const L: usize>(
+    nu_re: &[[f64; 6]; L],
+    nu_im: &[[f64; 6]; L],
+    k: usize,
+    f_hz: &mut [f64],
+    sigma: &mut [f64],
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F (checked just above).
+            unsafe { report_lanes_avx512(nu_re, nu_im, k, f_hz, sigma) };
+            return;
+        }
+    }
+    report_lanes_core(nu_re, nu_im, k, f_hz, sigma);
+}
+
+/// The same code compiled for 512-bit vectors (no FMA is enabled, so no contraction can
+/// change a rounding: the result stays bit-identical to the baseline build).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn report_lanes_avx512<const L: usize>(
+    nu_re: &[[f64; 6]; L],
+    nu_im: &[[f64; 6]; L],
+    k: usize,
+    f_hz: &mut [f64],
+    sigma: &mut [f64],
+) {
+    report_lanes_core(nu_re, nu_im, k, f_hz, sigma);
+}
+
+#[inline(always)]
+fn report_lanes_core<const L: usize>(
+    nu_re: &[[f64; 6]; L],
+    nu_im: &[[f64; 6]; L],
+    k: usize,
+    f_hz: &mut [f64],
+    sigma: &mut [f64],
+) {
+    let (mut f, mut s) = ([[0.0f64; L]; 6], [[0.0f64; L]; 6]);
+    let mut rare = [false; L];
+    for m in 0..6 {
+        for p in 0..L {
+            let (a, b) = (-nu_re[p][m], -nu_im[p][m]);
+            let big = a.abs().max(b.abs());
+            rare[p] |= !(1e-150..=1e150).contains(&big) && big != 0.0;
+            // csqrt(a, b), branch-free: same operations as `csqrt` in range.
+            let r = (a * a + b * b).sqrt();
+            let t = ((a.abs() + r) * 0.5).sqrt();
+            let q = b / (2.0 * t);
+            let pos = a >= 0.0;
+            let zero = a == 0.0 && b == 0.0;
+            let re = if zero {
+                0.0
+            } else if pos {
+                t
+            } else {
+                q.abs()
+            };
+            let im = if zero {
+                b
+            } else if pos {
+                q
+            } else {
+                t.copysign(b)
+            };
+            // root_from_nu's choice of the reported root of the pair
+            let keep = im > 0.0 || (im == 0.0 && re >= 0.0);
+            let (re, im) = if keep { (re, im) } else { (-re, -im) };
+            f[m][p] = (im + 0.0) / TWO_PI;
+            s[m][p] = re + 0.0;
+        }
+    }
+    for (i, j) in SORT6 {
+        for p in 0..L {
+            let (fi, si, fj, sj) = (f[i][p], s[i][p], f[j][p], s[j][p]);
+            let swap = fi > fj || (fi == fj && si > sj);
+            f[i][p] = if swap { fj } else { fi };
+            s[i][p] = if swap { sj } else { si };
+            f[j][p] = if swap { fi } else { fj };
+            s[j][p] = if swap { si } else { sj };
+        }
+    }
+    for p in 0..k {
+        let (fo, so) = (&mut f_hz[6 * p..6 * p + 6], &mut sigma[6 * p..6 * p + 6]);
+        if rare[p] {
+            report_undamped(&nu_re[p], &nu_im[p], fo, so);
+        } else {
+            for m in 0..6 {
+                fo[m] = f[m][p];
+                so[m] = s[m][p];
+            }
+        }
+    }
+}
+
+/// An optimal sorting network for 6 keys (12 compare-exchanges, depth 5; Knuth TAOCP 5.3.4).
+const SORT6: [(usize, usize); 12] = [
+    (0, 5),
+    (1, 3),
+    (2, 4),
+    (1, 2),
+    (3, 4),
+    (0, 3),
+    (2, 5),
+    (0, 1),
+    (2, 3),
+    (4, 5),
+    (1, 2),
+    (3, 4),
+];
+
 /// Reported `(f_hz, sigma)` from the `2n` roots `lambda` of a first-order problem, sorted.
 /// `f_hz` and `sigma` have length `n`.
 pub fn report_first_order(l_re: &[f64], l_im: &[f64], f_hz: &mut [f64], sigma: &mut [f64]) {
@@ -159,6 +278,87 @@ mod tests {
         assert!(w1 > 0.0 && (w1 - w2).abs() < 1e-14 && (s1 + s2).abs() < 1e-14 && s1 != 0.0);
         // lambda^2 = -nu
         assert!((s1 * s1 - w1 * w1 + 100.0).abs() < 1e-12 && (2.0 * s1 * w1 + 10.0).abs() < 1e-12);
+    }
+
+    /// 0-1 principle: a comparator network sorts every input iff it sorts all 2^6 0-1 inputs.
+    #[test]
+    fn sort6_network_sorts() {
+        for bits in 0u32..64 {
+            let mut v: Vec<u32> = (0..6).map(|i| (bits >> i) & 1).collect();
+            for (i, j) in SORT6 {
+                if v[i] > v[j] {
+                    v.swap(i, j);
+                }
+            }
+            assert!(v.windows(2).all(|w| w[0] <= w[1]), "{bits:06b}");
+        }
+    }
+
+    /// The lane-parallel report is bit-identical to the scalar one, including conjugate
+    /// pairs, repeated values, zeros, negative (divergent) nu and out-of-range magnitudes.
+    #[test]
+    fn lanes_report_matches_scalar_bitwise() {
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rnd = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        const L: usize = 8;
+        for round in 0..500 {
+            let (mut re, mut im) = ([[0.0f64; 6]; L], [[0.0f64; 6]; L]);
+            for p in 0..L {
+                let scale = match (round + p) % 7 {
+                    0 => 1e200,
+                    1 => 1e-200,
+                    _ => 1e7,
+                };
+                let mut m = 0;
+                while m < 6 {
+                    let (a, b) = (rnd() * scale, rnd() * scale);
+                    match (round + p + m) % 5 {
+                        0 if m < 5 => {
+                            re[p][m] = a;
+                            im[p][m] = b;
+                            re[p][m + 1] = a;
+                            im[p][m + 1] = -b;
+                            m += 2;
+                            continue;
+                        }
+                        1 => (re[p][m], im[p][m]) = (0.0, 0.0),
+                        2 => (re[p][m], im[p][m]) = (-a.abs(), 0.0),
+                        3 if m > 0 => (re[p][m], im[p][m]) = (re[p][m - 1], im[p][m - 1]),
+                        _ => (re[p][m], im[p][m]) = (a, 0.0),
+                    }
+                    m += 1;
+                }
+            }
+            let k = 1 + round % L;
+            let (mut f1, mut s1) = (vec![0.0; 6 * L], vec![0.0; 6 * L]);
+            report_undamped_lanes(&re, &im, k, &mut f1, &mut s1);
+            let (mut f2, mut s2) = (vec![0.0; 6 * L], vec![0.0; 6 * L]);
+            report_lanes_core(&re, &im, k, &mut f2, &mut s2);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&f1), bits(&f2), "dispatched and baseline builds differ");
+            assert_eq!(bits(&s1), bits(&s2), "dispatched and baseline builds differ");
+            for p in 0..k {
+                let (mut f0, mut s0) = ([0.0; 6], [0.0; 6]);
+                report_undamped(&re[p], &im[p], &mut f0, &mut s0);
+                for m in 0..6 {
+                    assert_eq!(
+                        f0[m].to_bits(),
+                        f1[6 * p + m].to_bits(),
+                        "f {round} {p} {m}"
+                    );
+                    assert_eq!(
+                        s0[m].to_bits(),
+                        s1[6 * p + m].to_bits(),
+                        "s {round} {p} {m}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]

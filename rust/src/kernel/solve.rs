@@ -1,5 +1,5 @@
 //! The reported roots of clutch points: matrices built straight into fixed-size arrays and
-//! solved 8 or 16 at a time (AVX2 or AVX-512) by the batched QR ([`super::eig::batch`]).
+//! solved 8 or 32 at a time (AVX2 or AVX-512) by the batched QR ([`super::eig::batch`]).
 //!
 //! Undamped: eigenvalues `nu` of `M^-1/2 K M^-1/2` (6x6) then `lambda = sqrt(-nu)` as in
 //! [`super::roots`]. Damped (`alpha` or `beta` nonzero): the 12x12 first-order matrix of
@@ -9,7 +9,7 @@ use super::clutch::{first_order_damped, scaled_stiffness};
 use super::eig::batch::{self, Path};
 use super::eig::NoConvergence;
 use super::params::{ClutchParams, NPARAM};
-use super::roots::{report_first_order, report_undamped};
+use super::roots::{report_first_order, report_undamped_lanes};
 
 /// The six reported `(f_hz, sigma)` of a clutch, ascending `f_hz`.
 ///
@@ -22,7 +22,8 @@ pub fn clutch_roots(
     sigma: &mut [f64],
 ) -> Result<(), NoConvergence> {
     let mut ok = [false];
-    clutch_roots_on(Path::best(), std::slice::from_ref(p), f_hz, sigma, &mut ok);
+    // A group of LANES (not 32): a lane's result does not depend on the group size.
+    groups::<LANES>(Path::best(), std::slice::from_ref(p), f_hz, sigma, &mut ok);
     if ok[0] {
         Ok(())
     } else {
@@ -30,8 +31,9 @@ pub fn clutch_roots(
     }
 }
 
-/// Matrices per batched call on the AVX-512 path (two 512-bit registers per entry).
-pub const LANES_AVX512: usize = 16;
+/// Matrices per batched call of sweeps on the AVX-512 path (four 512-bit registers per
+/// entry; 32 beat 16 by ~7 % for both 6x6 and 12x12 clutch matrices, see BENCHMARKS.md).
+pub const LANES_AVX512: usize = 32;
 /// Matrices per batched call on the AVX2 and portable paths.
 pub const LANES: usize = 8;
 
@@ -134,13 +136,8 @@ fn solve_group<const L: usize>(
         }
         let (mut re, mut im, mut good) = ([[0.0; 6]; L], [[0.0; 6]; L], [false; L]);
         batch::eigvals_batch_on::<6, L>(path, &mut a, &mut re, &mut im, &mut good);
+        report_undamped_lanes(&re, &im, k, f, s);
         for i in 0..k {
-            report_undamped(
-                &re[i],
-                &im[i],
-                &mut f[i * 6..(i + 1) * 6],
-                &mut s[i * 6..(i + 1) * 6],
-            );
             ok[i] = good[i] && all_finite(&f[i * 6..(i + 1) * 6], &s[i * 6..(i + 1) * 6]);
         }
     } else if group.iter().all(|p| p.is_damped()) {
