@@ -277,3 +277,18 @@ def test_track_argument_errors(plate_g: eekrs.Clutch, tmp_path: Path) -> None:
     with pytest.raises(eekrs.InvalidParameterError):
         eekrs.sweep(plate_g, track=True, out=tmp_path / "x.parquet", mu=[0.1, 0.2])
     assert list(tmp_path.iterdir()) == []
+
+
+def test_mass_proportional_damping_orders_flutter_partners_by_sigma(
+    plate_g: eekrs.Clutch,
+) -> None:
+    # With C = alpha M the two partners of a flutter pair have equal Im(lambda) exactly;
+    # round-off must not decide which one is reported first.
+    df = eekrs.sweep(plate_g.replace(alpha=5.0), mu=np.linspace(0.3, 0.6, 40), k_f=[2e7, 3.31e7])
+    f = df["f_hz"].to_numpy().reshape(-1, 6)
+    s = df["sigma"].to_numpy().reshape(-1, 6)
+    tie = np.abs(np.diff(f, axis=1)) <= 1e-9 * f[:, 1:]
+    assert tie.sum() >= 40  # the unstable points have a pair
+    assert (np.diff(s, axis=1)[tie] >= 0).all()
+    # and the order is still ascending frequency
+    assert (np.diff(f, axis=1) >= -1e-9 * f[:, 1:]).all()

@@ -10,6 +10,7 @@ import numpy.typing as npt
 __version__: str
 PARAM_NAMES: list[str]
 STABILITY_RTOL: float
+FREQ_TIE_RTOL: float
 BATCH: int
 MAX_SAMPLES: int
 MAX_STEPS: int

@@ -22,6 +22,7 @@ import numpy.typing as npt
 import polars as pl
 import scipy.linalg
 
+from . import _eekrs
 from .clutch import Clutch
 from .errors import InvalidParameterError, NoCrossingError
 from .linear import LinearModel
@@ -222,8 +223,20 @@ def _reported(lam: np.ndarray, n: int, damped: bool) -> np.ndarray:
         sel = np.array(idx[:n])
     else:
         sel = np.arange(n)
-    order = np.lexsort((lam[sel].real, lam[sel].imag))
-    return np.asarray(sel[order])
+    order = list(np.lexsort((lam[sel].real, lam[sel].imag)))
+    if not damped:
+        return np.asarray(sel[np.asarray(order, dtype=np.intp)])
+    # Damped: frequencies within FREQ_TIE_RTOL * max|lambda| are a tie, ordered by sigma
+    # (as the kernel's report of first-order roots does).
+    tol = _eekrs.FREQ_TIE_RTOL * float(np.max(np.abs(lam[sel]), initial=0.0))
+    a = 0
+    while a < len(order):
+        b = a + 1
+        while b < len(order) and lam[sel][order[b]].imag - lam[sel][order[b - 1]].imag <= tol:
+            b += 1
+        order[a:b] = sorted(order[a:b], key=lambda i: lam[sel][i].real)
+        a = b
+    return np.asarray(sel[np.asarray(order, dtype=np.intp)])
 
 
 def sensitivity(base: Clutch | LinearModel, name: str, *, rel_step: float = 1e-5) -> pl.DataFrame:

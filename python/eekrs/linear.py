@@ -81,44 +81,19 @@ def _axis(name: str, values: Any) -> Array:
     return a
 
 
-def _pair_disc(lam: np.ndarray) -> Array:
-    """Smallest ``Re((nu_i - nu_j)^2) / max|nu|^2`` over pairs (see ``eekrs.sweep``)."""
-    n = lam.shape[1]
-    if n < 2:
-        return np.full(lam.shape[0], np.inf)
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        lam = lam / np.max(np.abs(lam), axis=1, keepdims=True)
-        nu = -(lam**2)
-        i, j = np.triu_indices(n, 1)
-        out: Array = ((nu[:, i] - nu[:, j]) ** 2).real.min(axis=1)
-    return out
-
-
 def _frame(names: list[str], cols: dict[str, Any], summary: bool, nm: int) -> pl.DataFrame:
-    f, s, ok, point = cols["f_hz"], cols["sigma"], cols["converged"], cols["point"]
     out: dict[str, Any] = {name: cols[f"axis{k}"] for k, name in enumerate(names)}
-    n = ok.size
+    out["point"] = cols["point"]
+    ok = cols["converged"]
     if summary:
-        f2, s2 = f.reshape(n, nm), s.reshape(n, nm)
-        with np.errstate(invalid="ignore"):
-            k = np.argmax(np.where(np.isnan(s2), -np.inf, s2), axis=1)
-            rows = np.arange(n)
-            smax, fmax = s2[rows, k], f2[rows, k]
-            unstable = smax > _eekrs.STABILITY_RTOL * np.hypot(2 * np.pi * fmax, smax)
-        out |= {
-            "point": point,
-            "sigma_max": smax,
-            "f_hz_at_max": fmax,
-            "unstable": unstable,
-            "pair_disc": _pair_disc(s2 + 2j * np.pi * f2),
-            "converged": ok,
-        }
+        for c in ("sigma_max", "f_hz_at_max", "unstable", "pair_disc"):
+            out[c] = cols[c]
+        out["converged"] = ok
         return pl.DataFrame(out)
     out |= {
-        "point": point,
-        "mode": np.tile(np.arange(nm, dtype=np.int16), n),
-        "f_hz": f,
-        "sigma": s,
+        "mode": np.tile(np.arange(nm, dtype=np.int16), ok.size),
+        "f_hz": cols["f_hz"],
+        "sigma": cols["sigma"],
         "converged": np.repeat(ok, nm),
     }
     return pl.DataFrame(out)

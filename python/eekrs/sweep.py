@@ -96,56 +96,26 @@ def _guard_size(n_points: int, n_cols: int, summary: bool) -> None:
 
 
 def _frame(names: list[str], cols: dict[str, Any], summary: bool) -> pl.DataFrame:
-    """The frame from the kernel's columns (moved from Rust, wrapped without copying)."""
-    f, s, ok, point = cols["f_hz"], cols["sigma"], cols["converged"], cols["point"]
-    values = {name: cols[f"axis{k}"] for k, name in enumerate(names)}
-    n = ok.size
+    """The frame from the kernel's columns (moved from Rust, wrapped without copying).
+
+    The summary columns (``sigma_max``, ``f_hz_at_max``, ``unstable``, ``pair_disc``; see
+    ``eekrs.sweep``) are computed by the kernel, in parallel.
+    """
+    out: dict[str, Any] = {name: cols[f"axis{k}"] for k, name in enumerate(names)}
+    out["point"] = cols["point"]
+    ok = cols["converged"]
     if summary:
-        f2, s2 = f.reshape(n, NMODES), s.reshape(n, NMODES)
-        with np.errstate(invalid="ignore"):
-            k = np.argmax(np.where(np.isnan(s2), -np.inf, s2), axis=1)
-        rows = np.arange(n)
-        smax, fmax = s2[rows, k], f2[rows, k]
-        lam = np.hypot(2 * np.pi * fmax, smax)
-        with np.errstate(invalid="ignore"):
-            unstable = smax > _eekrs.STABILITY_RTOL * lam
-        out: dict[str, Any] = dict(values)
-        out |= {
-            "point": point,
-            "sigma_max": smax,
-            "f_hz_at_max": fmax,
-            "unstable": unstable,
-            "pair_disc": _pair_disc(f2, s2),
-            "converged": ok,
-        }
+        for c in ("sigma_max", "f_hz_at_max", "unstable", "pair_disc"):
+            out[c] = cols[c]
+        out["converged"] = ok
         return pl.DataFrame(out)
-    out = dict(values)
     out |= {
-        "point": point,
-        "mode": np.tile(np.arange(NMODES, dtype=np.int8), n),
-        "f_hz": f,
-        "sigma": s,
+        "mode": np.tile(np.arange(NMODES, dtype=np.int8), ok.size),
+        "f_hz": cols["f_hz"],
+        "sigma": cols["sigma"],
         "converged": np.repeat(ok, NMODES),
     }
     return pl.DataFrame(out)
-
-
-def _pair_disc(f2: npt.NDArray[np.float64], s2: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-    """Smallest signed discriminant ``Re((nu_i - nu_j)^2) / max|nu|^2`` over mode pairs.
-
-    With ``nu = -lambda^2`` the eigenvalues of ``M^-1 K``: positive while all pairs are real
-    (distinct frequencies), negative once a pair has coalesced into flutter, and smooth
-    through the coalescence, so its zero contour is the stability boundary. Meaningful for
-    undamped points only.
-    """
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        lam = s2 + 2j * np.pi * f2
-        # scale before squaring so that extreme (valid) stiffnesses cannot overflow
-        lam = lam / np.max(np.abs(lam), axis=1, keepdims=True)
-        nu = -(lam**2)
-        i, j = np.triu_indices(NMODES, 1)
-        out: npt.NDArray[np.float64] = ((nu[:, i] - nu[:, j]) ** 2).real.min(axis=1)
-    return out
 
 
 def _chunks(n: int, size: int) -> Iterator[tuple[int, int]]:

@@ -11,6 +11,7 @@ pub mod modes;
 pub mod params;
 pub mod roots;
 pub mod solve;
+pub mod summary;
 pub mod sweep;
 pub mod time;
 

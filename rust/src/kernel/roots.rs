@@ -243,6 +243,43 @@ pub fn report_first_order(l_re: &[f64], l_im: &[f64], f_hz: &mut [f64], sigma: &
         }
     }
     sort_modes(f_hz, sigma);
+    order_frequency_ties(f_hz, sigma);
+}
+
+/// Frequencies closer than this fraction of a point's largest `|lambda|` count as equal
+/// when modes are ordered, so such a run is ordered by `sigma`. Under mass-proportional
+/// damping (`C = alpha M`) the two partners of a flutter pair have exactly equal
+/// `Im(lambda)`; the QR returns them a few ulps apart in either order, and without this the
+/// stable and unstable partner would swap `mode` slots from point to point.
+pub const FREQ_TIE_RTOL: f64 = 1e-10;
+
+/// Within runs of frequency-sorted modes whose neighbours differ by at most
+/// `FREQ_TIE_RTOL * max |lambda|`, order by ascending `sigma` (deterministic, stable).
+fn order_frequency_ties(f: &mut [f64], s: &mut [f64]) {
+    let scale = f
+        .iter()
+        .zip(s.iter())
+        .map(|(&f, &s)| (TWO_PI * f).hypot(s))
+        .filter(|x| x.is_finite())
+        .fold(0.0f64, f64::max);
+    let tol = FREQ_TIE_RTOL * scale / TWO_PI;
+    let n = f.len();
+    let mut a = 0;
+    while a < n {
+        let mut b = a + 1;
+        while b < n && f[b] - f[b - 1] <= tol {
+            b += 1;
+        }
+        for i in a + 1..b {
+            let mut j = i;
+            while j > a && s[j - 1] > s[j] {
+                f.swap(j - 1, j);
+                s.swap(j - 1, j);
+                j -= 1;
+            }
+        }
+        a = b;
+    }
 }
 
 #[cfg(test)]
@@ -340,8 +377,16 @@ mod tests {
             let (mut f2, mut s2) = (vec![0.0; 6 * L], vec![0.0; 6 * L]);
             report_lanes_core(&re, &im, k, &mut f2, &mut s2);
             let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-            assert_eq!(bits(&f1), bits(&f2), "dispatched and baseline builds differ");
-            assert_eq!(bits(&s1), bits(&s2), "dispatched and baseline builds differ");
+            assert_eq!(
+                bits(&f1),
+                bits(&f2),
+                "dispatched and baseline builds differ"
+            );
+            assert_eq!(
+                bits(&s1),
+                bits(&s2),
+                "dispatched and baseline builds differ"
+            );
             for p in 0..k {
                 let (mut f0, mut s0) = ([0.0; 6], [0.0; 6]);
                 report_undamped(&re[p], &im[p], &mut f0, &mut s0);
@@ -359,6 +404,34 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// A flutter pair under `C = alpha M`: equal frequencies up to round-off in either order;
+    /// the stable partner is always reported first.
+    #[test]
+    fn near_equal_frequencies_are_ordered_by_sigma() {
+        let w = 2800.0;
+        for (d1, d2) in [(0.0, 1e-12), (1e-12, 0.0), (0.0, 0.0)] {
+            let re = [
+                -1.0 + 40.0,
+                -1.0 - 40.0,
+                -1.0 + 40.0,
+                -1.0 - 40.0,
+                -3.0,
+                -3.0,
+            ];
+            let im = [w + d1, w + d2, -(w + d1), -(w + d2), 900.0, -900.0];
+            let (mut f, mut s) = ([0.0; 3], [0.0; 3]);
+            report_first_order(&re, &im, &mut f, &mut s);
+            assert_eq!(s, [-3.0, -41.0, 39.0], "{d1} {d2}");
+            assert!(f[0] < f[1] && (f[1] - f[2]).abs() < 1e-9);
+        }
+        // genuinely different frequencies keep frequency order whatever sigma says
+        let re = [5.0, -5.0, 5.0, -5.0];
+        let im = [1000.0, 1000.1, -1000.0, -1000.1];
+        let (mut f, mut s) = ([0.0; 2], [0.0; 2]);
+        report_first_order(&re, &im, &mut f, &mut s);
+        assert_eq!(s, [5.0, -5.0]);
     }
 
     #[test]

@@ -17,6 +17,7 @@ fn _eekrs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("PARAM_NAMES", crate::kernel::params::PARAM_NAMES.to_vec())?;
     m.add("STABILITY_RTOL", crate::kernel::roots::STABILITY_RTOL)?;
+    m.add("FREQ_TIE_RTOL", crate::kernel::roots::FREQ_TIE_RTOL)?;
     m.add("BATCH", run::BATCH)?;
     m.add_function(wrap_pyfunction!(arrays::matrices_py, m)?)?;
     m.add_function(wrap_pyfunction!(arrays::roots_py, m)?)?;

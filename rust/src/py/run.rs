@@ -11,6 +11,7 @@ use std::sync::{Arc, Mutex};
 
 use super::errors::to_pyerr;
 use crate::kernel::params::{ClutchParams, NPARAM};
+use crate::kernel::summary::{summarize, SummaryColumns};
 use crate::kernel::sweep::{
     axis_column, run, Axis, ClutchModel, Columns, Grid, Model, PointSource, Scattered, CHUNK,
 };
@@ -106,8 +107,10 @@ fn advise_huge_pages(ptr: *mut u8, len: usize) {
 }
 
 /// Evaluate points `start..start+count` and return the frame's columns as a dict of NumPy
-/// arrays: `f_hz`, `sigma` (6 per point), `converged` (1 per point), `point` and one
-/// `axis{k}` column per varying parameter, repeated 6 times per point when `long`.
+/// arrays: `point`, `converged` and one `axis{k}` column per varying parameter; when `long`,
+/// `f_hz`, `sigma` (one row per root, axis and point values repeated per root), else the
+/// one-row-per-point summary of [`crate::kernel::summary`] (`sigma_max`, `f_hz_at_max`,
+/// `unstable`, `pair_disc`), computed in parallel here.
 pub(super) fn interruptible<'py, Mo: Model, S: PointSource>(
     py: Python<'py>,
     model: &Mo,
@@ -171,8 +174,35 @@ pub(super) fn interruptible<'py, Mo: Model, S: PointSource>(
         })
     });
     out.set_item("point", point.into_pyarray(py))?;
-    out.set_item("f_hz", f.into_pyarray(py))?;
-    out.set_item("sigma", s.into_pyarray(py))?;
+    if long {
+        out.set_item("f_hz", f.into_pyarray(py))?;
+        out.set_item("sigma", s.into_pyarray(py))?;
+    } else {
+        let mut smax = alloc::<f64>(py, n)?;
+        let mut fmax = alloc::<f64>(py, n)?;
+        let mut unstable = alloc::<bool>(py, n)?;
+        let mut disc = alloc::<f64>(py, n)?;
+        py.detach(|| {
+            pool.install(|| {
+                summarize(
+                    m,
+                    &f,
+                    &s,
+                    SummaryColumns {
+                        sigma_max: &mut smax,
+                        f_hz_at_max: &mut fmax,
+                        unstable: &mut unstable,
+                        pair_disc: &mut disc,
+                    },
+                )
+            })
+        });
+        drop((f, s));
+        out.set_item("sigma_max", smax.into_pyarray(py))?;
+        out.set_item("f_hz_at_max", fmax.into_pyarray(py))?;
+        out.set_item("unstable", unstable.into_pyarray(py))?;
+        out.set_item("pair_disc", disc.into_pyarray(py))?;
+    }
     out.set_item("converged", ok.into_pyarray(py))?;
     Ok(out)
 }
