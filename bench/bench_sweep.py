@@ -1,80 +1,296 @@
-"""End-to-end sweep benchmark: eekrs against the NumPy peer users write today.
+"""End-to-end sweep benchmark: eekrs against the NumPy and SciPy code users write today.
 
-The peer builds the same ``M^-1 K`` for every point with vectorised NumPy, solves the
-stacked array with ``numpy.linalg.eigvals`` and assembles the same long-format Polars
-frame. Both run in this process on the same 1000 x 1000 (mu x k_f) grid around plate G;
-the figure is points per second including frame creation, median of ``--repeat`` runs.
+Three peers, in this process, on the same n x n (mu x k_f) grid around plate G
+(``mu`` in [0, 0.6], ``k_f`` geometric in [1e7, 1e8] N/m), each ending in the same
+long-format Polars frame (one row per point and mode):
 
-Run:  python bench/bench_sweep.py [--n 1000] [--repeat 3] [--memory]
+- ``eekrs.sweep`` on the whole grid;
+- **NumPy batched**: the matrices of every point built with broadcasting, the stacked
+  array solved by one ``numpy.linalg.eigvals`` call (LAPACK ``dgeev``, which balances),
+  roots selected and sorted as eekrs does, the frame built from the columns;
+- **SciPy loop**: ``scipy.linalg.eigvals`` called point by point in a Python loop, on a
+  random subsample of the grid (``--scipy-points``, default 20,000: the full loop would take
+  minutes). Only the eigenvalue call is in the loop; building the matrices, selecting the
+  roots and the frame are vectorised as in the NumPy peer, so this is the loop's best case.
+
+Undamped (default): the 6x6 ``M^-1 K`` per point, reported roots ``lambda = sqrt(-nu)``
+with ``Im >= 0``. ``--damped``: Rayleigh damping ``beta`` (``--beta``, default 1e-5 s;
+``--alpha`` default 0) so that eekrs solves the 12x12 first-order problem
+``[[0, I], [-Kt, -Ct]]`` in mass-normalised coordinates (``Kt = M^-1/2 K M^-1/2``,
+``Ct = alpha I + beta M^-1/2 K_s M^-1/2``); the peers build the same 12x12 matrices and keep
+the roots eekrs keeps: the 6 with ``Im > 0``, real roots filling any remaining slots from
+the largest real part down, then sorted by ascending ``f_hz``, ties by ``sigma``. The damped
+grid is the same 1000 x 1000 by default: memory is no obstacle (the NumPy peer peaks at
+~2.35 kB per point, 2.3 GB at 1e6 points; the stacked 1e6 x 12 x 12 array is 1.15 GB of it),
+but it takes ~30 s per run on this machine, so expect about a minute and a half in all;
+``--n 500`` gives a quicker run.
+
+Accuracy, each peer against eekrs, coalescence points included: the max over all points and
+modes of ``|diff| / |lambda|`` row by row (same point, same ``mode``) for ``f`` (as
+``2 pi |df|``), ``sigma`` and the complex root ``lambda = sigma + 2 pi i f`` (``err f``,
+``err sig``, ``err lam``; the worst point is printed), and order-independent
+(``matched``: distance of every root to the nearest root of the other set, relative), with
+the number of points whose frames list the same roots in another mode order
+(``reordered``). The two differ only when the sort key ties: with mass-proportional
+damping alone (``--alpha`` > 0, ``--beta 0``) both partners of a flutter pair have the same
+frequency in exact arithmetic, so their order (stable or unstable first) is decided by
+round-off in eekrs and in LAPACK alike (``--n 30 --alpha 5 --beta 0``: ``err sig``
+3e-2, ``matched`` 3e-14, 254 of 900 points reordered). Undamped pairs tie bit for bit and
+sort by ``sigma``; ``beta`` > 0 separates the frequencies. At a coalescence
+(an exceptional point) the roots are sensitive at the sqrt(eps) level, so any two correct
+solvers differ there: with ``mu`` within 1e-14 to 1e-10 (relative) of eekrs's critical
+``mu`` at plate G's ``k_f``, eekrs and NumPy differ by up to 1.4e-9; away from it (1e-6 and
+beyond) by < 1e-12. Grid points rarely fall that close (200 x 200 grid: 1.3e-13).
+
+Figures are points per second of the whole call including the frame, median of
+``--repeat`` runs for eekrs and the SciPy loop and ``max(1, repeat - 1)`` for NumPy.
+
+Threads: eekrs runs first, on all rayon threads (``RAYON_NUM_THREADS`` to change). NumPy and
+SciPy loop over the matrices on one thread (their per-matrix LAPACK calls on 6x6 / 12x12
+are far below OpenBLAS's threading thresholds, so extra BLAS threads do no work; measured:
+same rate and CPU time with 1 or 2). The script sets ``OPENBLAS_NUM_THREADS=1`` before NumPy
+loads unless it is already set, so no idle or spinning OpenBLAS worker can take CPU from
+eekrs's threads; the header prints the value in force.
+
+Run:
+    python bench/bench_sweep.py [--n 1000] [--repeat 3] [--scipy-points 20000] [--memory]
+    python bench/bench_sweep.py --damped [--beta 1e-5] [--alpha 0] [--n 1000]
+    RAYON_NUM_THREADS=1 python bench/bench_sweep.py          # eekrs on one thread
+
+The last lines are a Markdown table (peer, points, points/s, us/point, eekrs speed-up,
+max relative error against eekrs), e.g. ``--n 200 --scipy-points 2000`` (and ``--damped``, table
+header left out) on this 2-core machine while another build ran (load average 2-3)::
+
+    undamped, 6x6, grid 200 x 200, median of 3 (NumPy 2):
+    | peer | points | points/s | us/pt | eekrs x | err f | err sig | err lam | matched | reordered |
+    |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|
+    | eekrs, 2 threads | 40,000 | 671,339 | 1.490 | 1.0 | - | - | - | - | - |
+    | NumPy batched | 40,000 | 102,132 | 9.791 | 6.6 | 8.0e-14 | 1.3e-13 | 1.3e-13 | 1.3e-13 | 0 |
+    | SciPy loop | 2,000 | 33,959 | 29.447 | 19.8 | 2.9e-14 | 6.0e-14 | 6.0e-14 | 6.0e-14 | 0 |
+    damped, 12x12, alpha=0, beta=1e-05, grid 200 x 200, median of 3 (NumPy 2):
+    | eekrs, 2 threads | 40,000 | 226,674 | 4.412 | 1.0 | - | - | - | - | - |
+    | NumPy batched | 40,000 | 31,973 | 31.277 | 7.1 | 2.1e-14 | 1.3e-14 | 2.2e-14 | 2.2e-14 | 0 |
+    | SciPy loop | 2,000 | 15,815 | 63.230 | 14.3 | 1.7e-14 | 1.1e-14 | 1.8e-14 | 1.8e-14 | 0 |
 """
 
 from __future__ import annotations
 
-import argparse
 import os
+
+# Before NumPy / SciPy load OpenBLAS (see the docstring): no idle BLAS workers.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import argparse
 import subprocess
 import sys
 import time
 
 import numpy as np
 import polars as pl
+import scipy.linalg
 
 import eekrs
 
+TWO_PI = 2 * np.pi
 
-def numpy_peer(base: eekrs.Clutch, mu: np.ndarray, k_f: np.ndarray) -> pl.DataFrame:
+
+def grid_points(mu: np.ndarray, k_f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Flat (mu, k_f) of the cartesian grid, row-major (k_f fastest), as eekrs numbers it."""
+    mu_g, kf_g = (a.ravel() for a in np.meshgrid(mu, k_f, indexing="ij"))
+    return mu_g, kf_g
+
+
+def stiffness_parts(
+    base: eekrs.Clutch, mu_g: np.ndarray, kf_g: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Stacked ``K_s``, ``K_mu`` (n x 6 x 6) and the diagonal of ``M`` for the points."""
     d = base.derived()
     r, i_x, i_y, m_f = d["r"], d["I_x"], d["I_y"], d["m_f"]
-    mu_g, kf_g = (a.ravel() for a in np.meshgrid(mu, k_f, indexing="ij"))
     n = mu_g.size
     q = base.k_c / 4
     kxf = kxr = q
     kyf, kyr = base.gamma * q, q / base.gamma
-    ml = mu_g * base.l
-    k = np.zeros((n, 6, 6))
-    k[:, 0, 0] = r * r * (kyf + kyr)
-    k[:, 1, 1] = r * r * (kxf + kxr)
-    k[:, 0, 4] = k[:, 4, 0] = r * kyf
-    k[:, 0, 5] = k[:, 5, 0] = -r * kyr
-    k[:, 1, 2] = k[:, 2, 1] = -r * kxf
-    k[:, 1, 3] = k[:, 3, 1] = r * kxr
+    ks = np.zeros((n, 6, 6))
+    ks[:, 0, 0] = r * r * (kyf + kyr)
+    ks[:, 1, 1] = r * r * (kxf + kxr)
+    ks[:, 0, 4] = ks[:, 4, 0] = r * kyf
+    ks[:, 0, 5] = ks[:, 5, 0] = -r * kyr
+    ks[:, 1, 2] = ks[:, 2, 1] = -r * kxf
+    ks[:, 1, 3] = ks[:, 3, 1] = r * kxr
     for i, kk in zip((2, 3, 4, 5), (kxf, kxr, kyf, kyr), strict=True):
-        k[:, i, i] = kk + 2 * kf_g
+        ks[:, i, i] = kk + 2 * kf_g
     for i, j in ((2, 4), (2, 5), (3, 4), (3, 5)):
-        k[:, i, j] = k[:, j, i] = -kf_g
-    k[:, 0, 1] = ml * r * (kxf + kxr)
-    k[:, 0, 2] = -ml * kxf
-    k[:, 0, 3] = ml * kxr
-    k[:, 1, 0] = -ml * r * (kyf + kyr)
-    k[:, 1, 4] = -ml * kyf
-    k[:, 1, 5] = ml * kyr
-    k /= np.array([i_x, i_y, m_f, m_f, m_f, m_f])[None, :, None]
-    nu = np.linalg.eigvals(k)
+        ks[:, i, j] = ks[:, j, i] = -kf_g
+    ml = mu_g * base.l
+    kmu = np.zeros((n, 6, 6))
+    kmu[:, 0, 1] = ml * r * (kxf + kxr)
+    kmu[:, 0, 2] = -ml * kxf
+    kmu[:, 0, 3] = ml * kxr
+    kmu[:, 1, 0] = -ml * r * (kyf + kyr)
+    kmu[:, 1, 4] = -ml * kyf
+    kmu[:, 1, 5] = ml * kyr
+    return ks, kmu, np.array([i_x, i_y, m_f, m_f, m_f, m_f])
+
+
+def undamped_matrices(base: eekrs.Clutch, mu_g: np.ndarray, kf_g: np.ndarray) -> np.ndarray:
+    """Stacked ``M^-1 K`` (n x 6 x 6); its eigenvalues are ``nu = -lambda^2``."""
+    ks, kmu, m = stiffness_parts(base, mu_g, kf_g)
+    ks += kmu  # the two parts have disjoint nonzeros: the sum is exact
+    ks /= m[None, :, None]
+    return ks
+
+
+def damped_matrices(base: eekrs.Clutch, mu_g: np.ndarray, kf_g: np.ndarray) -> np.ndarray:
+    """Stacked first-order matrices ``[[0, I], [-Kt, -Ct]]`` (n x 12 x 12), as eekrs builds
+    them (``rust/src/kernel/clutch.rs``, ``first_order_damped``)."""
+    ks, kmu, m = stiffness_parts(base, mu_g, kf_g)
+    s = 1 / np.sqrt(m)
+    ss = (s[:, None] * s[None, :])[None]
+    a = np.zeros((mu_g.size, 12, 12))
+    a[:, :6, 6:] = np.eye(6)
+    a[:, 6:, :6] = -(ks + kmu) * ss
+    a[:, 6:, 6:] = -base.beta * ks * ss
+    a[:, 6:, 6:] -= base.alpha * np.eye(6)
+    return a
+
+
+def roots_undamped(nu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Reported ``(f_hz, sigma)`` (n x 6) from the eigenvalues ``nu`` of ``M^-1 K``:
+    ``lambda = sqrt(-nu)`` with ``Im >= 0``, sorted by ``f``, ties by ``sigma``."""
     lam = np.sqrt(-nu.astype(complex))
     lam = np.where(lam.imag < 0, -lam, lam)
-    f, s = lam.imag / (2 * np.pi), lam.real
+    f, s = lam.imag / TWO_PI + 0.0, lam.real + 0.0  # + 0.0: no -0.0, as eekrs
     o = np.lexsort((s, f), axis=-1)
-    f = np.take_along_axis(f, o, -1).ravel()
-    s = np.take_along_axis(s, o, -1).ravel()
+    return np.take_along_axis(f, o, -1), np.take_along_axis(s, o, -1)
+
+
+def roots_damped(lam: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Reported ``(f_hz, sigma)`` (n x 6) from the 12 first-order roots, as
+    ``report_first_order`` in ``rust/src/kernel/roots.rs``: the roots with ``Im > 0`` in
+    solver order, then real roots largest real part first (``f = 0``), NaN if still short;
+    then sorted by ``f``, ties by ``sigma``."""
+    re, im = lam.real, lam.imag
+    cls = np.where(im > 0, 0, np.where(im == 0, 1, 2))
+    o = np.lexsort((np.where(im == 0, -re, 0.0), cls), axis=-1)[:, :6]  # stable
+    re, im, cls = (np.take_along_axis(x, o, -1) for x in (re, im, cls))
+    f = np.where(cls == 0, im / TWO_PI, np.where(cls == 1, 0.0, np.nan))
+    s = np.where(cls == 2, np.nan, re)
+    o = np.lexsort((s, f), axis=-1)
+    return np.take_along_axis(f, o, -1), np.take_along_axis(s, o, -1)
+
+
+def long_frame(
+    mu_g: np.ndarray, kf_g: np.ndarray, point: np.ndarray, f: np.ndarray, s: np.ndarray
+) -> pl.DataFrame:
+    n = mu_g.size
     return pl.DataFrame(
         {
             "mu": np.repeat(mu_g, 6),
             "k_f": np.repeat(kf_g, 6),
-            "point": np.repeat(np.arange(n, dtype=np.int64), 6),
+            "point": np.repeat(point.astype(np.int64), 6),
             "mode": np.tile(np.arange(6, dtype=np.int8), n),
-            "f_hz": f,
-            "sigma": s,
+            "f_hz": f.ravel(),
+            "sigma": s.ravel(),
         }
     )
+
+
+def is_damped(base: eekrs.Clutch) -> bool:
+    return base.alpha != 0.0 or base.beta != 0.0
+
+
+def numpy_peer(base: eekrs.Clutch, mu: np.ndarray, k_f: np.ndarray) -> pl.DataFrame:
+    """The whole grid: stacked matrices, one ``numpy.linalg.eigvals`` call, the frame."""
+    mu_g, kf_g = grid_points(mu, k_f)
+    if is_damped(base):
+        f, s = roots_damped(np.linalg.eigvals(damped_matrices(base, mu_g, kf_g)))
+    else:
+        f, s = roots_undamped(np.linalg.eigvals(undamped_matrices(base, mu_g, kf_g)))
+    return long_frame(mu_g, kf_g, np.arange(mu_g.size), f, s)
+
+
+def scipy_loop_peer(
+    base: eekrs.Clutch, mu_g: np.ndarray, kf_g: np.ndarray, point: np.ndarray
+) -> pl.DataFrame:
+    """Scattered points: ``scipy.linalg.eigvals`` (defaults) on one matrix per iteration."""
+    damped = is_damped(base)
+    a = (damped_matrices if damped else undamped_matrices)(base, mu_g, kf_g)
+    w = np.empty(a.shape[:2], dtype=complex)
+    for i in range(a.shape[0]):
+        w[i] = scipy.linalg.eigvals(a[i])
+    f, s = roots_damped(w) if damped else roots_undamped(w)
+    return long_frame(mu_g, kf_g, point, f, s)
 
 
 def timed(fn, repeat: int) -> tuple[float, object]:
     times, out = [], None
     for _ in range(repeat):
+        out = None  # drop the previous result before the next run
         t0 = time.perf_counter()
         out = fn()
         times.append(time.perf_counter() - t0)
     return float(np.median(times)), out
+
+
+def matched_error(le: np.ndarray, lp: np.ndarray, chunk: int = 65536) -> tuple[float, int]:
+    """Order-independent comparison of two (m x 6) root sets: the largest distance from a
+    root of either set to the nearest root of the other, relative to ``|lambda|`` (the
+    Hausdorff distance per point), and the number of points whose nearest-root matching is
+    not the identity (the two frames list the same roots in a different mode order)."""
+    worst, flips = 0.0, 0
+    for a in range(0, le.shape[0], chunk):
+        x, y = le[a : a + chunk], lp[a : a + chunk]
+        d = np.abs(x[:, :, None] - y[:, None, :])  # d[p, i, j] = |lam_e[i] - lam_p[j]|
+        scale = np.abs(x)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            e1 = np.nanmax(np.min(d, axis=2) / scale, initial=0.0)
+            e2 = np.nanmax(np.min(d, axis=1) / scale, initial=0.0)
+        worst = max(worst, float(e1), float(e2))
+        ok = np.isfinite(d).all(axis=(1, 2))
+        flips += int((np.argmin(d, axis=2) != np.arange(6)).any(axis=1)[ok].sum())
+    return worst, flips
+
+
+def accuracy(df_e: pl.DataFrame, df_p: pl.DataFrame, points: np.ndarray | None = None) -> dict:
+    """Max ``|diff| / |lambda|`` of a peer's frame against eekrs's, at the peer's points:
+    row by row (``f``, ``sigma``, ``lam``: what the two frames say for the same point and
+    mode) and order-independent (``matched``, ``flips``: see :func:`matched_error`)."""
+    fe = df_e["f_hz"].to_numpy().reshape(-1, 6)
+    se = df_e["sigma"].to_numpy().reshape(-1, 6)
+    if points is not None:
+        fe, se = fe[points], se[points]
+    fp = df_p["f_hz"].to_numpy().reshape(-1, 6)
+    sp = df_p["sigma"].to_numpy().reshape(-1, 6)
+    lam = np.hypot(TWO_PI * fe, se)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ef = TWO_PI * np.abs(fe - fp) / lam
+        es = np.abs(se - sp) / lam
+        el = np.hypot(TWO_PI * (fe - fp), se - sp) / lam
+    bad = ~np.isfinite(el)
+    el_ = np.where(bad, -1.0, el)
+    worst = np.unravel_index(int(np.argmax(el_)), el.shape)
+    matched, flips = matched_error(se + 1j * TWO_PI * fe, sp + 1j * TWO_PI * fp)
+    return {
+        "f": float(np.nanmax(ef)) if not bad.all() else np.nan,
+        "sigma": float(np.nanmax(es)) if not bad.all() else np.nan,
+        "lam": float(el_.max()),
+        "matched": matched,
+        "flips": flips,
+        "nonfinite": int(bad.sum()),
+        "worst_row": int(worst[0]),
+        "worst_mode": int(worst[1]),
+    }
+
+
+def describe_worst(acc: dict, df_e: pl.DataFrame, points: np.ndarray | None) -> str:
+    i = acc["worst_row"] if points is None else int(points[acc["worst_row"]])
+    row = df_e.slice(6 * i, 6)
+    k = acc["worst_mode"]
+    fs = ", ".join(f"{f:.3f}{s:+.3g}j" for f, s in zip(row["f_hz"], row["sigma"], strict=True))
+    return (
+        f"worst at point {i} (mu={row['mu'][0]:.6g}, k_f={row['k_f'][0]:.6g}), mode {k}; "
+        f"eekrs (f_hz, sigma) there: [{fs}]"
+    )
 
 
 HWM = (
@@ -85,11 +301,12 @@ HWM = (
 )
 
 
-def peak_rss_of_sweep(n: int) -> None:
+def peak_rss_of_sweep(n: int, alpha: float = 0.0, beta: float = 0.0) -> None:
     """Peak resident memory (VmHWM, reset at exec) of a fresh process running the sweep."""
     code = (
         HWM + "import numpy as np, eekrs\n"
-        f"df = eekrs.sweep(eekrs.plate_g(), mu=np.linspace(0, 0.6, {n}),"
+        f"g = eekrs.plate_g().replace(alpha={alpha!r}, beta={beta!r})\n"
+        f"df = eekrs.sweep(g, mu=np.linspace(0, 0.6, {n}),"
         f" k_f=np.geomspace(1e7, 1e8, {n}))\n"
         "print(df.estimated_size(), hwm())"
     )
@@ -110,30 +327,105 @@ def peak_rss_of_sweep(n: int) -> None:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__)
+    ap = argparse.ArgumentParser(
+        description=__doc__.splitlines()[0], formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--n", type=int, default=1000, help="points per axis (n x n grid)")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--memory", action="store_true", help="also measure peak RSS")
+    ap.add_argument(
+        "--scipy-points",
+        type=int,
+        default=20000,
+        help="random grid points for the SciPy loop (0: skip it)",
+    )
+    ap.add_argument("--seed", type=int, default=0, help="seed of the SciPy subsample")
+    ap.add_argument("--damped", action="store_true", help="Rayleigh damping: 12x12 problem")
+    ap.add_argument("--beta", type=float, default=1e-5, help="with --damped [s]")
+    ap.add_argument("--alpha", type=float, default=0.0, help="with --damped [1/s]")
     a = ap.parse_args()
     g = eekrs.plate_g()
+    if a.damped:
+        if a.alpha == 0.0 and a.beta == 0.0:
+            ap.error("--damped needs a nonzero --alpha or --beta")
+        g = g.replace(alpha=a.alpha, beta=a.beta)
+        kind = f"damped, 12x12, alpha={a.alpha:g}, beta={a.beta:g}"
+    else:
+        kind = "undamped, 6x6"
     mu, k_f = np.linspace(0.0, 0.6, a.n), np.geomspace(1e7, 1e8, a.n)
     npts = a.n * a.n
+    threads = eekrs._eekrs.num_threads()
     print(
-        f"grid {a.n} x {a.n} = {npts:,} points, threads = {eekrs._eekrs.num_threads()}, "
-        f"RAYON_NUM_THREADS={os.environ.get('RAYON_NUM_THREADS', 'unset')}"
+        f"grid {a.n} x {a.n} = {npts:,} points ({kind}), eekrs threads = {threads}, "
+        f"RAYON_NUM_THREADS={os.environ.get('RAYON_NUM_THREADS', 'unset')}, "
+        f"OPENBLAS_NUM_THREADS={os.environ['OPENBLAS_NUM_THREADS']}, "
+        f"load average {os.getloadavg()[0]:.2f}"
     )
+    # eekrs first: nothing from NumPy/SciPy has run yet that could hold a core.
     t_e, df_e = timed(lambda: eekrs.sweep(g, mu=mu, k_f=k_f), a.repeat)
+    n_bad = int((~df_e["converged"]).sum())
     t_n, df_n = timed(lambda: numpy_peer(g, mu, k_f), max(1, a.repeat - 1))
-    ff = df_e["f_hz"].to_numpy()
-    lam = np.hypot(2 * np.pi * ff, df_e["sigma"].to_numpy())
-    err_f = np.max(np.abs(ff - df_n["f_hz"].to_numpy()) * 2 * np.pi / lam)
-    err_s = np.max(np.abs(df_e["sigma"].to_numpy() - df_n["sigma"].to_numpy()) / lam)
+    acc_n = accuracy(df_e, df_n)
     print(f"eekrs.sweep       {npts / t_e:12,.0f} points/s  ({t_e * 1e6 / npts:.3f} us/point)")
     print(f"numpy batched     {npts / t_n:12,.0f} points/s  ({t_n * 1e6 / npts:.3f} us/point)")
     print(f"ratio eekrs/numpy {t_n / t_e:.2f} x")
-    print(f"max |diff| / |lambda|: f {err_f:.1e}, sigma {err_s:.1e} (includes coalescence points)")
+    print(
+        f"max |diff| / |lambda|: f {acc_n['f']:.1e}, sigma {acc_n['sigma']:.1e}, "
+        f"lambda {acc_n['lam']:.1e} (includes coalescence points); "
+        f"eekrs rows not converged: {n_bad}, non-finite comparisons: {acc_n['nonfinite']}"
+    )
+    print(
+        f"  order-independent: lambda {acc_n['matched']:.1e}; "
+        f"points listing the modes in another order: {acc_n['flips']:,}"
+    )
+    print(f"  numpy {describe_worst(acc_n, df_e, None)}")
+    rows = [
+        (f"eekrs, {threads} threads", npts, npts / t_e, None),
+        ("NumPy batched", npts, npts / t_n, acc_n),
+    ]
+    del df_n
+    if a.scipy_points > 0:
+        m = min(a.scipy_points, npts)
+        rng = np.random.default_rng(a.seed)
+        idx = np.sort(rng.choice(npts, size=m, replace=False))
+        mu_g, kf_g = grid_points(mu, k_f)
+        mu_s, kf_s = mu_g[idx], kf_g[idx]
+        del mu_g, kf_g
+        t_s, df_s = timed(lambda: scipy_loop_peer(g, mu_s, kf_s, idx), a.repeat)
+        acc_s = accuracy(df_e, df_s, idx)
+        print(
+            f"scipy loop        {m / t_s:12,.0f} points/s  ({t_s * 1e6 / m:.3f} us/point, "
+            f"{m:,} random points)"
+        )
+        print(f"ratio eekrs/scipy {(npts / t_e) / (m / t_s):.2f} x")
+        print(
+            f"max |diff| / |lambda|: f {acc_s['f']:.1e}, sigma {acc_s['sigma']:.1e}, "
+            f"lambda {acc_s['lam']:.1e}; non-finite comparisons: {acc_s['nonfinite']}"
+        )
+        print(
+            f"  order-independent: lambda {acc_s['matched']:.1e}; "
+            f"points listing the modes in another order: {acc_s['flips']:,}"
+        )
+        print(f"  scipy {describe_worst(acc_s, df_e, idx)}")
+        rows.append(("SciPy loop", m, m / t_s, acc_s))
     if a.memory:
-        peak_rss_of_sweep(a.n)
+        peak_rss_of_sweep(a.n, g.alpha, g.beta)
+    rate_e = npts / t_e
+    print()
+    print(f"{kind}, grid {a.n} x {a.n}, median of {a.repeat} (NumPy {max(1, a.repeat - 1)}):")
+    print(
+        "| peer | points | points/s | us/pt | eekrs x | err f | err sig | err lam "
+        "| matched | reordered |"
+    )
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for name, n, rate, acc in rows:
+        errs = (
+            "| - | - | - | - | -"
+            if acc is None
+            else f"| {acc['f']:.1e} | {acc['sigma']:.1e} | {acc['lam']:.1e} "
+            f"| {acc['matched']:.1e} | {acc['flips']:,}"
+        )
+        print(f"| {name} | {n:,} | {rate:,.0f} | {1e6 / rate:.3f} | {rate_e / rate:.1f} {errs} |")
 
 
 if __name__ == "__main__":
