@@ -51,10 +51,10 @@ const SFMAX2: f64 = 1.0 / SFMIN2;
 /// (and `re`/`im` of that lane unspecified) if the lane's input has a NaN/inf entry
 /// or its QR iteration exceeds `30*N` sweeps. Never panics, never allocates.
 ///
-/// `L = 8` is the fastest choice for `N = 6` and `N = 12` on the AVX2 machines
-/// measured (`cargo bench --bench eig_batch`); `L = 16` is slower again. On x86-64
-/// an AVX2+FMA code path is selected at run time (cached CPUID check), otherwise a
-/// portable path (plain arrays, auto-vectorised for the baseline target) runs.
+/// The code path is chosen at run time ([`Path::best`]: AVX-512, else AVX2+FMA, else the
+/// portable build; cached CPUID checks). Measured on a Sapphire Rapids VM
+/// (`cargo bench --manifest-path bench/kernel/Cargo.toml`): the AVX-512 path wants
+/// `L = 16` or `32` (with `L = 8` it is slower than AVX2), the AVX2 path `L = 8`-`16`.
 /// `L = 1` works but is slower than the scalar solver.
 pub fn eigvals_batch<const N: usize, const L: usize>(
     a: &mut [[[f64; N]; N]; L],
@@ -74,7 +74,7 @@ pub enum Path {
     Portable,
     /// AVX2 + FMA (256-bit vectors).
     Avx2,
-    /// AVX-512F/VL + FMA (512-bit vectors: one register holds 8 lanes).
+    /// AVX-512F/VL + FMA (512-bit vectors: one register holds 8 lanes; use `L >= 16`).
     Avx512,
 }
 
@@ -433,6 +433,10 @@ fn hessenberg_soa<const N: usize, const L: usize, const FMA: bool>(h: &mut Soa<N
 
 type Soa<const N: usize, const L: usize> = [[[f64; L]; N]; N];
 
+/// A value on a cache-line boundary.
+#[repr(C, align(64))]
+struct Aligned64<T>(T);
+
 /// Bottom-up search for a negligible subdiagonal entry of lane `p` in `l..=i`
 /// (same test as the scalar path).
 #[inline(always)]
@@ -742,8 +746,12 @@ fn batch_core<const N: usize, const L: usize, const FMA: bool>(
     if N == 0 {
         return;
     }
-    let mut h: Soa<N, L> =
-        std::array::from_fn(|i| std::array::from_fn(|j| std::array::from_fn(|p| a[p][i][j])));
+    // 64-byte aligned: with 512-bit vectors a misaligned row splits every load and store
+    // across two cache lines (measured: +30 % per matrix at L = 32).
+    let mut store = Aligned64(std::array::from_fn(|i| {
+        std::array::from_fn(|j| std::array::from_fn(|p| a[p][i][j]))
+    }));
+    let h: &mut Soa<N, L> = &mut store.0;
     for p in 0..L {
         if hi[p] == 0 {
             // Lanes without QR work (non-finite or zero) are zeroed so that they
@@ -755,7 +763,7 @@ fn batch_core<const N: usize, const L: usize, const FMA: bool>(
             }
         }
     }
-    balance_soa(&mut h);
+    balance_soa(h);
     // Range scaling per lane (as the scalar path), vectorised over lanes.
     let mut amax = [0.0f64; L];
     for row in h.iter() {
@@ -785,7 +793,7 @@ fn batch_core<const N: usize, const L: usize, const FMA: bool>(
         }
     }
 
-    hessenberg_soa::<N, L, FMA>(&mut h);
+    hessenberg_soa::<N, L, FMA>(h);
 
     // Per-sweep lane data.
     let mut act = [false; L];
@@ -868,7 +876,7 @@ fn batch_core<const N: usize, const L: usize, const FMA: bool>(
                 iif[p] = ii[p] as f64;
             }
         }
-        sweep::<N, L, FMA>(&mut h, &mmf, &iif, &v1, &v2, &v3, kmin, kmax);
+        sweep::<N, L, FMA>(h, &mmf, &iif, &v1, &v2, &v3, kmin, kmax);
     }
 
     for p in 0..L {
