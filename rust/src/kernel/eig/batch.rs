@@ -806,7 +806,7 @@ fn batch_core<const N: usize, const L: usize, const FMA: bool>(
         let mut kmin = N;
         let mut kmax = 0;
         let (sml, cand) = if N < 64 {
-            neg_masks(&h, &lo, &hi, smlnum)
+            neg_masks(h, &lo, &hi, smlnum)
         } else {
             ([0; L], [0; L])
         };
@@ -816,9 +816,9 @@ fn batch_core<const N: usize, const L: usize, const FMA: bool>(
             while hi[p] > 0 {
                 let i = hi[p] - 1;
                 let l = if N < 64 {
-                    find_l(&h, p, i, lo[p], sml[p], cand[p], smlnum)
+                    find_l(h, p, i, lo[p], sml[p], cand[p], smlnum)
                 } else {
-                    scan(&h, p, i, lo[p], smlnum)
+                    scan(h, p, i, lo[p], smlnum)
                 };
                 if l > 0 {
                     h[l][l - 1][p] = 0.0;
@@ -863,7 +863,7 @@ fn batch_core<const N: usize, const L: usize, const FMA: bool>(
             kmax = kmax.max(ii[p]);
         }
         if kmin < kmax {
-            first_columns(&h, &act, &lo, &hi, &kdefl, &mut v1, &mut v2, &mut v3);
+            first_columns(h, &act, &lo, &hi, &kdefl, &mut v1, &mut v2, &mut v3);
         }
         if kmin >= kmax {
             break;
