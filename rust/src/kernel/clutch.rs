@@ -20,6 +20,7 @@
 
 use nalgebra::SMatrix;
 
+use super::eig::batch::SoaBatch;
 use super::params::ClutchParams;
 
 pub type Mat6 = SMatrix<f64, 6, 6>;
@@ -91,6 +92,38 @@ pub fn scaled_stiffness(p: &ClutchParams, a: &mut [[f64; 6]; 6]) {
     for i in 0..6 {
         for j in 0..6 {
             a[i][j] = (ks[i][j] + kmu[i][j]) * s[i] * s[j];
+        }
+    }
+}
+
+/// Lane `lane` of a batch := [`scaled_stiffness`] of `p` (written in the solver's layout).
+#[inline]
+pub fn scaled_stiffness_lane<const L: usize>(
+    p: &ClutchParams,
+    lane: usize,
+    h: &mut SoaBatch<6, L>,
+) {
+    let mut a = [[0.0; 6]; 6];
+    scaled_stiffness(p, &mut a);
+    for i in 0..6 {
+        for j in 0..6 {
+            h.0[i][j][lane] = a[i][j];
+        }
+    }
+}
+
+/// Lane `lane` of a batch := [`first_order_damped`] of `p`.
+#[inline]
+pub fn first_order_damped_lane<const L: usize>(
+    p: &ClutchParams,
+    lane: usize,
+    h: &mut SoaBatch<12, L>,
+) {
+    let mut a = [[0.0; 12]; 12];
+    first_order_damped(p, &mut a);
+    for i in 0..12 {
+        for j in 0..12 {
+            h.0[i][j][lane] = a[i][j];
         }
     }
 }

@@ -5,8 +5,8 @@
 //! [`super::roots`]. Damped (`alpha` or `beta` nonzero): the 12x12 first-order matrix of
 //! [`super::clutch::first_order_damped`], roots with `Im > 0`.
 
-use super::clutch::{first_order_damped, scaled_stiffness};
-use super::eig::batch::{self, Path};
+use super::clutch::{first_order_damped_lane, scaled_stiffness_lane};
+use super::eig::batch::{self, Path, SoaBatch};
 use super::eig::NoConvergence;
 use super::params::{ClutchParams, NPARAM};
 use super::roots::{report_first_order, report_undamped_lanes};
@@ -130,23 +130,23 @@ fn solve_group<const L: usize>(
 ) {
     let k = group.len();
     if group.iter().all(|p| !p.is_damped()) {
-        let mut a = [[[0.0; 6]; 6]; L];
+        let mut h = SoaBatch::<6, L>::zeroed();
         for (lane, p) in group.iter().enumerate() {
-            scaled_stiffness(p, &mut a[lane]);
+            scaled_stiffness_lane(p, lane, &mut h);
         }
         let (mut re, mut im, mut good) = ([[0.0; 6]; L], [[0.0; 6]; L], [false; L]);
-        batch::eigvals_batch_on::<6, L>(path, &mut a, &mut re, &mut im, &mut good);
+        batch::eigvals_soa_on::<6, L>(path, &mut h, &mut re, &mut im, &mut good);
         report_undamped_lanes(&re, &im, k, f, s);
         for i in 0..k {
             ok[i] = good[i] && all_finite(&f[i * 6..(i + 1) * 6], &s[i * 6..(i + 1) * 6]);
         }
     } else if group.iter().all(|p| p.is_damped()) {
-        let mut a = [[[0.0; 12]; 12]; L];
+        let mut h = SoaBatch::<12, L>::zeroed();
         for (lane, p) in group.iter().enumerate() {
-            first_order_damped(p, &mut a[lane]);
+            first_order_damped_lane(p, lane, &mut h);
         }
         let (mut re, mut im, mut good) = ([[0.0; 12]; L], [[0.0; 12]; L], [false; L]);
-        batch::eigvals_batch_on::<12, L>(path, &mut a, &mut re, &mut im, &mut good);
+        batch::eigvals_soa_on::<12, L>(path, &mut h, &mut re, &mut im, &mut good);
         for i in 0..k {
             report_first_order(
                 &re[i],

@@ -136,6 +136,52 @@ pub fn eigvals_batch_on<const N: usize, const L: usize>(
     batch_core::<N, L, false>(a, re, im, ok);
 }
 
+/// [`eigvals_batch_on`] for matrices already in SoA layout (lane `p` is `h.0[i][j][p]`);
+/// destroys `h`. Same results, bit for bit, as the row-major entry on the same path.
+pub fn eigvals_soa_on<const N: usize, const L: usize>(
+    path: Path,
+    h: &mut SoaBatch<N, L>,
+    re: &mut [[f64; N]; L],
+    im: &mut [[f64; N]; L],
+    ok: &mut [bool; L],
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if path != Path::Portable && path.available() {
+            match path {
+                // SAFETY: `available()` checked the CPU features the functions enable.
+                Path::Avx512 => unsafe { soa_avx512::<N, L>(h, re, im, ok) },
+                _ => unsafe { soa_avx2::<N, L>(h, re, im, ok) },
+            }
+            return;
+        }
+    }
+    let _ = path;
+    soa_core::<N, L, false>(&mut h.0, re, im, ok);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn soa_avx2<const N: usize, const L: usize>(
+    h: &mut SoaBatch<N, L>,
+    re: &mut [[f64; N]; L],
+    im: &mut [[f64; N]; L],
+    ok: &mut [bool; L],
+) {
+    soa_core::<N, L, true>(&mut h.0, re, im, ok);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
+fn soa_avx512<const N: usize, const L: usize>(
+    h: &mut SoaBatch<N, L>,
+    re: &mut [[f64; N]; L],
+    im: &mut [[f64; N]; L],
+    ok: &mut [bool; L],
+) {
+    soa_core::<N, L, true>(&mut h.0, re, im, ok);
+}
+
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn batch_avx2<const N: usize, const L: usize>(
@@ -178,33 +224,6 @@ pub fn eigvals_batch_portable<const N: usize, const L: usize>(
     ok: &mut [bool; L],
 ) {
     eigvals_batch_on(Path::Portable, a, re, im, ok);
-}
-
-#[inline(always)]
-fn max_abs<const N: usize>(a: &[[f64; N]; N]) -> Option<f64> {
-    let mut m = 0.0f64;
-    let mut ok = true;
-    for row in a {
-        for x in row {
-            let v = x.abs();
-            ok &= v <= f64::MAX;
-            m = m.max(v);
-        }
-    }
-    if ok {
-        Some(m)
-    } else {
-        None
-    }
-}
-
-#[inline(always)]
-fn scale_all<const N: usize>(a: &mut [[f64; N]; N], s: f64) {
-    for row in a.iter_mut() {
-        for x in row.iter_mut() {
-            *x *= s;
-        }
-    }
 }
 
 /// Parlett-Reinsch balancing of all lanes at once (SoA): per lane exactly the
@@ -433,9 +452,19 @@ fn hessenberg_soa<const N: usize, const L: usize, const FMA: bool>(h: &mut Soa<N
 
 type Soa<const N: usize, const L: usize> = [[[f64; L]; N]; N];
 
-/// A value on a cache-line boundary.
+/// `L` matrices in structure-of-arrays layout, `0[i][j][lane]`, on a cache-line boundary
+/// (with 512-bit vectors a misaligned row splits every load and store across two cache
+/// lines: measured +30 % per matrix at `L = 32`). Builders write lanes straight into it
+/// ([`eigvals_soa_on`]), so no per-lane matrix and no transpose are needed.
 #[repr(C, align(64))]
-struct Aligned64<T>(T);
+pub struct SoaBatch<const N: usize, const L: usize>(pub [[[f64; L]; N]; N]);
+
+impl<const N: usize, const L: usize> SoaBatch<N, L> {
+    /// All lanes zero (a zero lane costs nothing and has zero eigenvalues).
+    pub fn zeroed() -> Self {
+        SoaBatch([[[0.0; L]; N]; N])
+    }
+}
 
 /// Bottom-up search for a negligible subdiagonal entry of lane `p` in `l..=i`
 /// (same test as the scalar path).
@@ -715,6 +744,19 @@ fn batch_core<const N: usize, const L: usize, const FMA: bool>(
     im: &mut [[f64; N]; L],
     ok: &mut [bool; L],
 ) {
+    let mut h = SoaBatch(std::array::from_fn(|i| {
+        std::array::from_fn(|j| std::array::from_fn(|p| a[p][i][j]))
+    }));
+    soa_core::<N, L, FMA>(&mut h.0, re, im, ok);
+}
+
+#[inline(always)]
+fn soa_core<const N: usize, const L: usize, const FMA: bool>(
+    h: &mut Soa<N, L>,
+    re: &mut [[f64; N]; L],
+    im: &mut [[f64; N]; L],
+    ok: &mut [bool; L],
+) {
     let smlnum = f64::MIN_POSITIVE * (N as f64 / ULP);
     // Per-lane state. `hi`: rows 0..hi not yet converged (0 = lane finished).
     let mut unscale = [1.0f64; L];
@@ -722,36 +764,41 @@ fn batch_core<const N: usize, const L: usize, const FMA: bool>(
     let mut lo = [0usize; L];
     let mut kdefl = [0usize; L];
     let mut budget = [SWEEPS_PER_N * N; L];
-    // Per lane: finiteness, zero matrix, pre-scaling of huge entries (AoS, cheap).
+    // Per lane: finiteness, zero matrix, pre-scaling of huge entries (vectorised).
+    let mut big = [0.0f64; L];
+    let mut fin = [true; L];
+    for row in h.iter() {
+        for x in row.iter() {
+            for p in 0..L {
+                let v = x[p].abs();
+                fin[p] &= v <= f64::MAX;
+                big[p] = big[p].max(v);
+            }
+        }
+    }
     for p in 0..L {
         ok[p] = true;
-        match max_abs(&a[p]) {
-            None => {
-                ok[p] = false;
-                hi[p] = 0;
-            }
-            Some(m) => {
-                if m == 0.0 {
-                    re[p] = [0.0; N];
-                    im[p] = [0.0; N];
-                    hi[p] = 0;
-                } else if m > f64::MAX / (2 * N) as f64 {
-                    let k = (usize::BITS - (4 * N).leading_zeros()) as i32;
-                    scale_all(&mut a[p], pow2(-k));
-                    unscale[p] = pow2(k);
+        if !fin[p] {
+            ok[p] = false;
+            hi[p] = 0;
+        } else if big[p] == 0.0 {
+            re[p] = [0.0; N];
+            im[p] = [0.0; N];
+            hi[p] = 0;
+        } else if big[p] > f64::MAX / (2 * N) as f64 {
+            let k = (usize::BITS - (4 * N).leading_zeros()) as i32;
+            let f = pow2(-k);
+            for row in h.iter_mut() {
+                for x in row.iter_mut() {
+                    x[p] *= f;
                 }
             }
+            unscale[p] = pow2(k);
         }
     }
     if N == 0 {
         return;
     }
-    // 64-byte aligned: with 512-bit vectors a misaligned row splits every load and store
-    // across two cache lines (measured: +30 % per matrix at L = 32).
-    let mut store = Aligned64(std::array::from_fn(|i| {
-        std::array::from_fn(|j| std::array::from_fn(|p| a[p][i][j]))
-    }));
-    let h: &mut Soa<N, L> = &mut store.0;
     for p in 0..L {
         if hi[p] == 0 {
             // Lanes without QR work (non-finite or zero) are zeroed so that they

@@ -89,6 +89,25 @@ fn compare<const N: usize, const L: usize>(mats: &[[[f64; N]; N]], tol: f64) -> 
                 let mut a = a0;
                 let (mut re, mut im, mut ok) = ([[0.0; N]; L], [[0.0; N]; L], [false; L]);
                 eigvals_batch_on(path, &mut a, &mut re, &mut im, &mut ok);
+                // the SoA entry gives the same bits
+                let mut h = SoaBatch::<N, L>::zeroed();
+                for p in 0..L {
+                    for i in 0..N {
+                        for j in 0..N {
+                            h.0[i][j][p] = a0[p][i][j];
+                        }
+                    }
+                }
+                let (mut re2, mut im2, mut ok2) = ([[0.0; N]; L], [[0.0; N]; L], [false; L]);
+                eigvals_soa_on(path, &mut h, &mut re2, &mut im2, &mut ok2);
+                let bits = |x: &[[f64; N]; L]| x.map(|r| r.map(f64::to_bits));
+                assert_eq!(ok, ok2, "{path:?}: SoA entry");
+                for p in 0..L {
+                    if ok[p] {
+                        assert_eq!(bits(&re)[p], bits(&re2)[p], "{path:?}: SoA entry");
+                        assert_eq!(bits(&im)[p], bits(&im2)[p], "{path:?}: SoA entry");
+                    }
+                }
                 (path, re, im, ok)
             })
             .collect();
