@@ -42,6 +42,11 @@ solvers differ there: with ``mu`` within 1e-14 to 1e-10 (relative) of eekrs's cr
 ``mu`` at plate G's ``k_f``, eekrs and NumPy differ by up to 1.4e-9; away from it (1e-6 and
 beyond) by < 1e-12. Grid points rarely fall that close (200 x 200 grid: 1.3e-13).
 
+Memory: this VM backs guest memory lazily, so the first touch of a page is ~10x dearer
+than reusing it (0.46 s for a fresh 240 MB array, 0.05 s once the memory has been touched);
+the script touches ``--prefault-gb`` (4) GiB once before timing, so the peer that runs first
+does not pay the first touch for both.
+
 Figures are points per second of the whole call including the frame, median of
 ``--repeat`` runs for eekrs and the SciPy loop and ``max(1, repeat - 1)`` for NumPy.
 
@@ -340,10 +345,22 @@ def main() -> None:
         help="random grid points for the SciPy loop (0: skip it)",
     )
     ap.add_argument("--seed", type=int, default=0, help="seed of the SciPy subsample")
+    ap.add_argument(
+        "--prefault-gb",
+        type=float,
+        default=4.0,
+        help="touch this much memory once before timing (0: don't; see the docstring)",
+    )
     ap.add_argument("--damped", action="store_true", help="Rayleigh damping: 12x12 problem")
     ap.add_argument("--beta", type=float, default=1e-5, help="with --damped [s]")
     ap.add_argument("--alpha", type=float, default=0.0, help="with --damped [1/s]")
     a = ap.parse_args()
+    if a.prefault_gb > 0:
+        # This VM backs guest memory lazily: the first touch of a page costs ~2 ms per MiB
+        # (0.46 s for 240 MB), later reuse ~0.2 ms per MiB. Touch it once so that whichever
+        # peer runs first does not pay for both.
+        touched = np.ones(int(a.prefault_gb * 2**30 / 8))
+        del touched
     g = eekrs.plate_g()
     if a.damped:
         if a.alpha == 0.0 and a.beta == 0.0:

@@ -64,9 +64,10 @@ fn pair_disc(f: &[f64], s: &[f64]) -> f64 {
         }
         scale = scale.max(a);
     }
-    // nu_k = -(lambda_k / scale)^2, lambda = s + i w
+    // nu_k = -(lambda_k / scale)^2, lambda = s + i w (one division per point, not 2m)
+    let inv = 1.0 / scale;
     let nu = |k: usize| {
-        let (re, im) = (s[k] / scale, TWO_PI * f[k] / scale);
+        let (re, im) = (s[k] * inv, TWO_PI * f[k] * inv);
         (-(re * re - im * im), -(2.0 * re * im))
     };
     let mut out = f64::INFINITY;
