@@ -19,8 +19,8 @@ The figure is the wall time of the whole call, frame or parquet file included.
    long format is 6e8 rows: a few minutes and ~6 GB of disk (10.5 bytes per row at 1e5).
 3. **Thread scaling**: the ``--thread-points`` (1e6) sweep in memory, long and summary, in
    fresh processes with ``RAYON_NUM_THREADS`` = each of ``--threads`` (1, 2), the thread
-   counts interleaved run by run (``--thread-runs`` 5 processes each, one warm-up sweep then
-   one timed call per format); medians and the speed-up over the first count (target on this
+   counts interleaved run by run (``--thread-runs`` 5 processes each: a warm-up sweep, memory
+   touched once, then each format twice, the second call kept); medians and the speed-up over the first count (target on this
    2-core machine: >= 1.8x).
 
 ``--max`` caps every size (``--max 1e7`` skips the 1e8 streamed runs); ``--sections`` picks
@@ -119,15 +119,20 @@ STREAM_CHILD = PRELUDE + (
 
 THREAD_CHILD = PRELUDE + (
     "import json, time, eekrs\n"
+    "import numpy as np\n"
     "from bench_scale import axes\n"
     "n = int(sys.argv[1])\n"
     "g, ax = eekrs.plate_g(), axes(n)\n"
     "eekrs.sweep(g, **axes(min(n, 10000)))\n"
+    # first touch of this VM's memory is ~10x its reuse and would be billed to whichever
+    # thread count faults it in (serially with one thread): touch it once, untimed
+    "touched = np.ones(max(n, 10000) * 1000 // 8)\n"
+    "del touched\n"
     "out = {'threads': eekrs._eekrs.num_threads()}\n"
-    "for name, summary in (('long', False), ('summary', True)):\n"
+    "for name, summary in (('long', False), ('summary', True)) * 2:\n"
     "    t0 = time.perf_counter()\n"
     "    df = eekrs.sweep(g, summary=summary, **ax)\n"
-    "    out[name] = time.perf_counter() - t0\n"
+    "    out[name] = time.perf_counter() - t0  # the second (warm) call is kept\n"
     "    del df\n"
     "print(json.dumps(out))\n"
 )
@@ -188,8 +193,14 @@ def ratio_to_ref(rows: dict[int, float], ref: int) -> tuple[int, dict[int, float
     return r, {n: p / per[r] for n, p in per.items()}
 
 
-def linearity(sizes: list[int], repeat: int) -> dict[str, dict[int, float]]:
+def linearity(sizes: list[int], repeat: int, prefault_gb: float) -> dict[str, dict[int, float]]:
     eekrs.sweep(eekrs.plate_g(), **axes(10000))  # warm-up: thread pool, page cache
+    if prefault_gb > 0:
+        # This VM backs guest memory lazily: a page's first touch costs ~10x its reuse
+        # (0.46 s vs 0.05 s for 240 MB), which would bill the largest in-memory sweep for
+        # memory it is the first to use. Touch it once.
+        touched = np.ones(int(prefault_gb * 2**30 / 8))
+        del touched
     out: dict[str, dict[int, float]] = {"summary": {}, "long": {}}
     for n in sizes:
         for name in ("summary", "long"):
@@ -293,6 +304,12 @@ def main() -> None:
     ap.add_argument("--thread-points", type=count, default=count("1e6"))
     ap.add_argument("--thread-runs", type=int, default=5)
     ap.add_argument("--sections", default="linearity,stream,threads")
+    ap.add_argument(
+        "--prefault-gb",
+        type=float,
+        default=8.0,
+        help="touch this much memory once before the in-memory sizes (0: don't)",
+    )
     a = ap.parse_args()
     sections = {s.strip() for s in a.sections.split(",") if s.strip()}
     if unknown := sections - {"linearity", "stream", "threads"}:
@@ -320,7 +337,7 @@ def main() -> None:
     ):
         if cut:
             print(f"--max {a.max:,}: skipping {what} " + ", ".join(f"{n:,}" for n in cut))
-    mem = linearity(sizes, a.repeat) if "linearity" in sections and sizes else None
+    mem = linearity(sizes, a.repeat, a.prefault_gb) if "linearity" in sections and sizes else None
     stream, idle = (
         streaming(stream_sizes, formats, a.stream_repeat, a.tmpdir)
         if "stream" in sections and stream_sizes

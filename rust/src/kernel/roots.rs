@@ -19,21 +19,25 @@ pub const STABILITY_RTOL: f64 = 1e-8;
 
 const TWO_PI: f64 = 2.0 * std::f64::consts::PI;
 
+/// `|a + ib|`: the plain formula where `a^2 + b^2` can neither overflow nor lose digits to
+/// underflow (several times faster than libm's `hypot`), `hypot` outside that range.
+#[inline]
+pub fn abs2(a: f64, b: f64) -> f64 {
+    let m = a.abs().max(b.abs());
+    if (1e-150..=1e150).contains(&m) {
+        (a * a + b * b).sqrt()
+    } else {
+        a.hypot(b)
+    }
+}
+
 /// Principal square root of `a + ib` (`Re >= 0`), without overflow for large arguments.
 #[inline]
 pub fn csqrt(a: f64, b: f64) -> (f64, f64) {
     if a == 0.0 && b == 0.0 {
         return (0.0, b);
     }
-    // |a + ib| by the plain formula where a^2 + b^2 can neither overflow nor lose digits to
-    // underflow (a few times faster than libm's hypot); hypot outside that range.
-    let m = a.abs().max(b.abs());
-    let r = if (1e-150..=1e150).contains(&m) {
-        (a * a + b * b).sqrt()
-    } else {
-        a.hypot(b)
-    };
-    let t = ((a.abs() + r) * 0.5).sqrt();
+    let t = ((a.abs() + abs2(a, b)) * 0.5).sqrt();
     if a >= 0.0 {
         (t, b / (2.0 * t))
     } else {
@@ -259,7 +263,7 @@ fn order_frequency_ties(f: &mut [f64], s: &mut [f64]) {
     let scale = f
         .iter()
         .zip(s.iter())
-        .map(|(&f, &s)| (TWO_PI * f).hypot(s))
+        .map(|(&f, &s)| abs2(TWO_PI * f, s))
         .filter(|x| x.is_finite())
         .fold(0.0f64, f64::max);
     let tol = FREQ_TIE_RTOL * scale / TWO_PI;

@@ -11,7 +11,7 @@
 
 use rayon::prelude::*;
 
-use super::roots::STABILITY_RTOL;
+use super::roots::{abs2, STABILITY_RTOL};
 use super::sweep::CHUNK;
 
 const TWO_PI: f64 = 2.0 * std::f64::consts::PI;
@@ -41,7 +41,7 @@ pub fn summarize_point(f: &[f64], s: &[f64]) -> PointSummary {
     } else {
         (s[k], f[k])
     };
-    let lam = (TWO_PI * f_hz_at_max).hypot(sigma_max);
+    let lam = abs2(TWO_PI * f_hz_at_max, sigma_max);
     let unstable = sigma_max > STABILITY_RTOL * lam;
     PointSummary {
         sigma_max,
@@ -58,7 +58,7 @@ fn pair_disc(f: &[f64], s: &[f64]) -> f64 {
     }
     let mut scale = 0.0f64;
     for (&fk, &sk) in f.iter().zip(s) {
-        let a = (TWO_PI * fk).hypot(sk);
+        let a = abs2(TWO_PI * fk, sk);
         if a.is_nan() {
             return f64::NAN;
         }
