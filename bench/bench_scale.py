@@ -20,8 +20,8 @@ The figure is the wall time of the whole call, frame or parquet file included.
 3. **Thread scaling**: the ``--thread-points`` (1e6) sweep in memory, long and summary, in
    fresh processes with ``RAYON_NUM_THREADS`` = each of ``--threads`` (1, 2), the thread
    counts interleaved run by run (``--thread-runs`` 5 processes each: a warm-up sweep, memory
-   touched once, then each format twice, the second call kept); medians and the speed-up over the first count (target on this
-   2-core machine: >= 1.8x).
+   touched once, then each format twice, the second call kept); medians and the speed-up
+   over the first count (target on this 2-core machine: >= 1.8x).
 
 ``--max`` caps every size (``--max 1e7`` skips the 1e8 streamed runs); ``--sections`` picks
 sections. The machine is shared: the header prints the load average, quote medians/ratios.

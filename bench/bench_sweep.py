@@ -31,12 +31,15 @@ modes of ``|diff| / |lambda|`` row by row (same point, same ``mode``) for ``f`` 
 ``err sig``, ``err lam``; the worst point is printed), and order-independent
 (``matched``: distance of every root to the nearest root of the other set, relative), with
 the number of points whose frames list the same roots in another mode order
-(``reordered``). The two differ only when the sort key ties: with mass-proportional
-damping alone (``--alpha`` > 0, ``--beta 0``) both partners of a flutter pair have the same
-frequency in exact arithmetic, so their order (stable or unstable first) is decided by
-round-off in eekrs and in LAPACK alike (``--n 30 --alpha 5 --beta 0``: ``err sig``
-3e-2, ``matched`` 3e-14, 254 of 900 points reordered). Undamped pairs tie bit for bit and
-sort by ``sigma``; ``beta`` > 0 separates the frequencies. At a coalescence
+(``reordered``). The two differ only when the sort key ties:
+with mass-proportional damping alone (``--alpha`` > 0, ``--beta 0``) both partners of a
+flutter pair have the same frequency in exact arithmetic, and LAPACK returns them a few
+ulps apart in either order. eekrs treats frequencies within ``FREQ_TIE_RTOL`` (1e-10) of
+the point's largest ``|lambda|`` as equal and lists the stable partner first; the peers here
+sort by the raw values, so their order is round-off's (``--n 300 --alpha 5 --beta 0``:
+``err sig`` 3e-2, ``matched`` 4e-13, 23,537 of 90,000 points reordered). Undamped pairs tie
+bit for bit and ``beta`` > 0 separates the frequencies, so there all peers agree row by row.
+At a coalescence
 (an exceptional point) the roots are sensitive at the sqrt(eps) level, so any two correct
 solvers differ there: with ``mu`` within 1e-14 to 1e-10 (relative) of eekrs's critical
 ``mu`` at plate G's ``k_f``, eekrs and NumPy differ by up to 1.4e-9; away from it (1e-6 and
