@@ -99,7 +99,8 @@ impl Path {
         }
     }
 
-    /// The fastest available path (`cargo bench --bench eig_batch` decides the order).
+    /// The fastest available path (the order was decided by
+    /// `cargo bench --manifest-path bench/kernel/Cargo.toml`).
     pub fn best() -> Path {
         PATH_ORDER
             .iter()
