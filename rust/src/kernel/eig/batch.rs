@@ -122,19 +122,10 @@ pub fn eigvals_batch_on<const N: usize, const L: usize>(
     im: &mut [[f64; N]; L],
     ok: &mut [bool; L],
 ) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if path != Path::Portable && path.available() {
-            match path {
-                // SAFETY: `available()` checked the CPU features the functions enable.
-                Path::Avx512 => unsafe { batch_avx512::<N, L>(a, re, im, ok) },
-                _ => unsafe { batch_avx2::<N, L>(a, re, im, ok) },
-            }
-            return;
-        }
-    }
-    let _ = path;
-    batch_core::<N, L, false>(a, re, im, ok);
+    let mut h = SoaBatch(std::array::from_fn(|i| {
+        std::array::from_fn(|j| std::array::from_fn(|p| a[p][i][j]))
+    }));
+    eigvals_soa_on(path, &mut h, re, im, ok);
 }
 
 /// [`eigvals_batch_on`] for matrices already in SoA layout (lane `p` is `h.0[i][j][p]`);
@@ -181,28 +172,6 @@ fn soa_avx512<const N: usize, const L: usize>(
     ok: &mut [bool; L],
 ) {
     soa_core::<N, L, true>(&mut h.0, re, im, ok);
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-fn batch_avx2<const N: usize, const L: usize>(
-    a: &mut [[[f64; N]; N]; L],
-    re: &mut [[f64; N]; L],
-    im: &mut [[f64; N]; L],
-    ok: &mut [bool; L],
-) {
-    batch_core::<N, L, true>(a, re, im, ok);
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl,avx2,fma")]
-fn batch_avx512<const N: usize, const L: usize>(
-    a: &mut [[[f64; N]; N]; L],
-    re: &mut [[f64; N]; L],
-    im: &mut [[f64; N]; L],
-    ok: &mut [bool; L],
-) {
-    batch_core::<N, L, true>(a, re, im, ok);
 }
 
 /// `a * b + c`, fused when `FMA` (only instantiated where the target has FMA).
@@ -736,19 +705,6 @@ fn first_columns<const N: usize, const L: usize>(
             v3[p] = d3 * sdi;
         }
     }
-}
-
-#[inline(always)]
-fn batch_core<const N: usize, const L: usize, const FMA: bool>(
-    a: &mut [[[f64; N]; N]; L],
-    re: &mut [[f64; N]; L],
-    im: &mut [[f64; N]; L],
-    ok: &mut [bool; L],
-) {
-    let mut h = SoaBatch(std::array::from_fn(|i| {
-        std::array::from_fn(|j| std::array::from_fn(|p| a[p][i][j]))
-    }));
-    soa_core::<N, L, FMA>(&mut h.0, re, im, ok);
 }
 
 #[inline(always)]
