@@ -43,7 +43,7 @@ const SFMIN2: f64 = SFMIN1 * 2.0;
 const SFMAX2: f64 = 1.0 / SFMIN2;
 
 /// Eigenvalues of `L` general real `N x N` matrices (row-major `a[lane][i][j]`);
-/// destroys `a`.
+/// `a` may be overwritten (callers must not rely on its contents afterwards).
 ///
 /// For every lane, on success `ok[lane] = true` and `re[lane]`, `im[lane]` hold the
 /// `N` eigenvalues (complex ones as exact conjugate pairs in adjacent slots, order
