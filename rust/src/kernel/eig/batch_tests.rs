@@ -284,11 +284,13 @@ fn agrees_with_scalar_random() {
     let w6c = compare::<6, 2>(&random::<6>(&mut r, 1000), 1e-11);
     let w6d = compare::<6, 16>(&random::<6>(&mut r, 2000), 1e-11);
     let w12b = compare::<12, 16>(&random::<12>(&mut r, 1000), 1e-11);
+    let w6e = compare::<6, 32>(&random::<6>(&mut r, 2000), 1e-11);
+    let w12c = compare::<12, 32>(&random::<12>(&mut r, 640), 1e-11);
     let w12 = compare::<12, 4>(&random::<12>(&mut r, 2000), 1e-11);
     let w3 = compare::<3, 4>(&random::<3>(&mut r, 1000), 1e-11);
     let w1 = compare::<1, 4>(&random::<1>(&mut r, 100), 0.0);
     let w2 = compare::<2, 4>(&random::<2>(&mut r, 100), 0.0);
-    println!("random: max rel disagreement N=6 {w6:e} {w6b:e} {w6c:e} {w6d:e}, N=12 {w12:e} {w12b:e}, N=3 {w3:e} {w1} {w2}; paths {:?}", paths());
+    println!("random: max rel disagreement N=6 {w6:e} {w6b:e} {w6c:e} {w6d:e} {w6e:e}, N=12 {w12:e} {w12b:e} {w12c:e}, N=3 {w3:e} {w1} {w2}; paths {:?}", paths());
 }
 
 #[test]
@@ -300,8 +302,10 @@ fn agrees_with_scalar_adversarial() {
     let w12 = compare::<12, 4>(&adversarial::<12>(&mut r), 1e-4);
     let w6b = compare::<6, 16>(&adversarial::<6>(&mut r), 1e-4);
     let w12b = compare::<12, 16>(&adversarial::<12>(&mut r), 1e-4);
+    let w6c = compare::<6, 32>(&adversarial::<6>(&mut r), 1e-4);
+    let w12c = compare::<12, 32>(&adversarial::<12>(&mut r), 1e-4);
     println!(
-        "adversarial: max rel disagreement N=6 {w6:e} {w6b:e}, N=12 {w12:e} {w12b:e}; scalar failures checked against nalgebra: {}",
+        "adversarial: max rel disagreement N=6 {w6:e} {w6b:e} {w6c:e}, N=12 {w12:e} {w12b:e} {w12c:e}; scalar failures checked against nalgebra: {}",
         SCALAR_FAILED.load(std::sync::atomic::Ordering::Relaxed)
     );
 }
