@@ -23,6 +23,7 @@ import polars as pl
 from scipy.optimize import brentq
 
 from . import _eekrs
+from ._columns import columns_frame
 from .errors import ConvergenceError, GridTooLargeError, InvalidParameterError, NoCrossingError
 
 __all__ = ["LinearModel", "critical_of"]
@@ -79,24 +80,6 @@ def _axis(name: str, values: Any) -> Array:
         i = int(np.argmax(~np.isfinite(a)))
         raise InvalidParameterError(f"{name}[{i}] = {float(a[i])!r} is not finite")
     return a
-
-
-def _frame(names: list[str], cols: dict[str, Any], summary: bool, nm: int) -> pl.DataFrame:
-    out: dict[str, Any] = {name: cols[f"axis{k}"] for k, name in enumerate(names)}
-    out["point"] = cols["point"]
-    ok = cols["converged"]
-    if summary:
-        for c in ("sigma_max", "f_hz_at_max", "unstable", "pair_disc"):
-            out[c] = cols[c]
-        out["converged"] = ok
-        return pl.DataFrame(out)
-    out |= {
-        "mode": np.tile(np.arange(nm, dtype=np.int16), ok.size),
-        "f_hz": cols["f_hz"],
-        "sigma": cols["sigma"],
-        "converged": np.repeat(ok, nm),
-    }
-    return pl.DataFrame(out)
 
 
 def _unstable(lam: np.ndarray) -> bool:
@@ -412,7 +395,7 @@ class LinearModel:
         kernel = self._kernel.sweep_grid if grid else self._kernel.evaluate_points
         slots = [self._names.index(x) for x in arrays]
         cols = kernel(self.vector(), slots, list(arrays.values()), 0, n, not summary)
-        return _frame(list(arrays), cols, summary, self._n)
+        return columns_frame(list(arrays), cols, summary, self._n, np.int16)
 
     def sweep(self, *, summary: bool = False, **axes: Any) -> pl.DataFrame:
         """Roots over the cartesian grid of ``axes`` (last axis fastest); the frame of

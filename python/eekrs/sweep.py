@@ -28,6 +28,7 @@ import numpy.typing as npt
 import polars as pl
 
 from . import _eekrs
+from ._columns import columns_frame
 from ._parquet import atomic_writer
 from ._validate import PARAM_NAMES, check_array, check_name
 from .clutch import Clutch
@@ -96,26 +97,8 @@ def _guard_size(n_points: int, n_cols: int, summary: bool) -> None:
 
 
 def _frame(names: list[str], cols: dict[str, Any], summary: bool) -> pl.DataFrame:
-    """The frame from the kernel's columns (moved from Rust, wrapped without copying).
-
-    The summary columns (``sigma_max``, ``f_hz_at_max``, ``unstable``, ``pair_disc``; see
-    ``eekrs.sweep``) are computed by the kernel, in parallel.
-    """
-    out: dict[str, Any] = {name: cols[f"axis{k}"] for k, name in enumerate(names)}
-    out["point"] = cols["point"]
-    ok = cols["converged"]
-    if summary:
-        for c in ("sigma_max", "f_hz_at_max", "unstable", "pair_disc"):
-            out[c] = cols[c]
-        out["converged"] = ok
-        return pl.DataFrame(out)
-    out |= {
-        "mode": np.tile(np.arange(NMODES, dtype=np.int8), ok.size),
-        "f_hz": cols["f_hz"],
-        "sigma": cols["sigma"],
-        "converged": np.repeat(ok, NMODES),
-    }
-    return pl.DataFrame(out)
+    """The clutch frame from the kernel's columns (six modes, ``mode`` as Int8)."""
+    return columns_frame(names, cols, summary, NMODES, np.int8)
 
 
 def _chunks(n: int, size: int) -> Iterator[tuple[int, int]]:
