@@ -9,7 +9,7 @@ import numpy as np
 import numpy_model as nm
 import pytest
 from conftest import matched_errors
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 import eekrs
@@ -106,6 +106,8 @@ FIELDS = ("mu", "k_f", "k_c", "gamma", "r_i", "r_o", "l", "rho", "I_x", "m_f", "
     st.sampled_from(FIELDS),
     st.lists(NASTY, min_size=1, max_size=3),
 )
+# found by hypothesis: alpha-only damping at mu = 2, flutter partners 3e-13 apart in f
+@example({"alpha": 1.0}, "mu", [2.0])
 def test_arbitrary_scalars_valid_or_invalid_parameter(
     changes: dict[str, Any], axis: str, values: list[Any]
 ) -> None:

@@ -259,7 +259,10 @@ pub const FREQ_TIE_RTOL: f64 = 1e-10;
 
 /// Within runs of frequency-sorted modes whose neighbours differ by at most
 /// `FREQ_TIE_RTOL * max |lambda|`, order by ascending `sigma` (deterministic, stable).
-fn order_frequency_ties(f: &mut [f64], s: &mut [f64]) {
+/// Such a run is one frequency in exact arithmetic: only the `sigma` values are reordered,
+/// the computed frequencies stay ascending, so a root's `f_hz` may move by up to the run's
+/// width (<= `FREQ_TIE_RTOL` relative) and `f_hz` stays sorted to the bit.
+fn order_frequency_ties(f: &[f64], s: &mut [f64]) {
     let scale = f
         .iter()
         .zip(s.iter())
@@ -277,7 +280,6 @@ fn order_frequency_ties(f: &mut [f64], s: &mut [f64]) {
         for i in a + 1..b {
             let mut j = i;
             while j > a && s[j - 1] > s[j] {
-                f.swap(j - 1, j);
                 s.swap(j - 1, j);
                 j -= 1;
             }
@@ -428,7 +430,7 @@ mod tests {
             let (mut f, mut s) = ([0.0; 3], [0.0; 3]);
             report_first_order(&re, &im, &mut f, &mut s);
             assert_eq!(s, [-3.0, -41.0, 39.0], "{d1} {d2}");
-            assert!(f[0] < f[1] && (f[1] - f[2]).abs() < 1e-9);
+            assert!(f[0] < f[1] && f[1] <= f[2] && f[2] - f[1] < 1e-9);
         }
         // genuinely different frequencies keep frequency order whatever sigma says
         let re = [5.0, -5.0, 5.0, -5.0];
