@@ -436,53 +436,9 @@ impl<const N: usize, const L: usize> SoaBatch<N, L> {
     }
 }
 
-/// Bottom-up search for a negligible subdiagonal entry of lane `p` in `l..=i`
-/// (same test as the scalar path).
-#[inline(always)]
-fn scan<const N: usize, const L: usize>(
-    h: &Soa<N, L>,
-    p: usize,
-    i: usize,
-    l: usize,
-    smlnum: f64,
-) -> usize {
-    let mut k = i;
-    while k > l {
-        let hkk1 = h[k][k - 1][p].abs();
-        if hkk1 <= smlnum {
-            break;
-        }
-        let hkk = h[k][k][p].abs();
-        let hk1k1 = h[k - 1][k - 1][p].abs();
-        let mut tst = hk1k1 + hkk;
-        if tst == 0.0 {
-            if k >= l + 2 {
-                tst += h[k - 1][k - 2][p].abs();
-            }
-            if k < i {
-                tst += h[k + 1][k][p].abs();
-            }
-        }
-        if hkk1 <= ULP * tst {
-            let hk1k = h[k - 1][k][p].abs();
-            let ab = hkk1.max(hk1k);
-            let ba = hkk1.min(hk1k);
-            let dif = (h[k - 1][k - 1][p] - h[k][k][p]).abs();
-            let aa = hkk.max(dif);
-            let bb = hkk.min(dif);
-            let s = aa + ab;
-            if ba * (ab / s) <= smlnum.max(ULP * (bb * (aa / s))) {
-                break;
-            }
-        }
-        k -= 1;
-    }
-    k
-}
-
 /// Vectorised part of the deflation search, all lanes and all `k in 1..N` at once:
 /// bit `k` of `sml[p]` says `|h[k][k-1]| <= smlnum` (negligible outright), bit `k`
-/// of `cand[p]` that it passes the first, cheap relative test of [`scan`]; the
+/// of `cand[p]` that it passes the first, cheap relative test of the scalar `hqr`; the
 /// Ahues-Tisseur refinement is then applied lazily by [`find_l`]. `N < 64`.
 #[inline(always)]
 fn neg_masks<const N: usize, const L: usize>(
@@ -528,7 +484,7 @@ fn neg_masks<const N: usize, const L: usize>(
     (sml, cand)
 }
 
-/// Ahues-Tisseur test for subdiagonal `k` of lane `p` (as in [`scan`]).
+/// Ahues-Tisseur test for subdiagonal `k` of lane `p` (as in the scalar `hqr`).
 #[inline(always)]
 fn at_test<const N: usize, const L: usize>(h: &Soa<N, L>, p: usize, k: usize, smlnum: f64) -> bool {
     let hkk1 = h[k][k - 1][p].abs();
@@ -543,32 +499,89 @@ fn at_test<const N: usize, const L: usize>(h: &Soa<N, L>, p: usize, k: usize, sm
     ba * (ab / s) <= smlnum.max(ULP * (bb * (aa / s)))
 }
 
-/// Largest `k` in `l+1..=i` whose subdiagonal is negligible (else `l`), from the masks.
+/// Bit `k` of lane `p`: subdiagonal `k` is negligible by the scalar `hqr`'s tests (the
+/// outright and the relative test of [`neg_masks`], then the Ahues-Tisseur test, here
+/// for all lanes at once at each `k` where some lane needs it).
 #[inline(always)]
-fn find_l<const N: usize, const L: usize>(
+fn neg_bits<const N: usize, const L: usize>(
     h: &Soa<N, L>,
-    p: usize,
-    i: usize,
-    l: usize,
-    sml: u64,
-    cand: u64,
+    lo: &[usize; L],
+    hi: &[usize; L],
     smlnum: f64,
-) -> usize {
-    let upto = if i >= 63 {
-        !0u64
-    } else {
-        (1u64 << (i + 1)) - 1
-    };
-    let above = !((2u64 << l) - 1);
-    let mut c = (sml | cand) & upto & above;
-    while c != 0 {
-        let k = 63 - c.leading_zeros() as usize;
-        if (sml >> k) & 1 == 1 || at_test(h, p, k, smlnum) {
-            return k;
-        }
-        c &= !(1u64 << k);
+) -> [u64; L] {
+    let (sml, cand) = neg_masks(h, lo, hi, smlnum);
+    let mut need = 0u64;
+    for p in 0..L {
+        need |= cand[p] & !sml[p];
     }
-    l
+    let mut neg = sml;
+    while need != 0 {
+        let k = need.trailing_zeros() as usize;
+        need &= need - 1;
+        let bit = 1u64 << k;
+        for p in 0..L {
+            let t = cand[p] & bit != 0 && at_test(h, p, k, smlnum);
+            neg[p] |= if t { bit } else { 0 };
+        }
+    }
+    neg
+}
+
+/// Deflation, all lanes in lockstep, with the scalar `hqr`'s decisions: per lane, the
+/// largest `l` in `lo+1..=hi-1` with a negligible subdiagonal (else `lo`) starts the active
+/// window; a window of one or two rows deflates (recorded in `one` / `two`, `hi` drops,
+/// `lo` and `kdefl` restart), and the search repeats, in rounds, until no lane deflates.
+/// Every `h[l][l-1]` found negligible is set to zero, as the scalar code does. `N < 64`.
+#[inline(always)]
+fn deflate<const N: usize, const L: usize>(
+    h: &mut Soa<N, L>,
+    neg: &[u64; L],
+    lo: &mut [usize; L],
+    hi: &mut [usize; L],
+    kdefl: &mut [usize; L],
+    one: &mut [u64; L],
+    two: &mut [u64; L],
+) {
+    const { assert!(N < 64, "the batched solver keeps one bit per row") };
+    let mut cut = [0u64; L];
+    loop {
+        let mut changed = false;
+        for p in 0..L {
+            let live = hi[p] > 0;
+            let i = hi[p].saturating_sub(1);
+            let window = ((2u64 << i) - 1) & !((2u64 << lo[p]) - 1);
+            let c = neg[p] & window;
+            let mut l = lo[p];
+            for k in 1..N {
+                l = if (c >> k) & 1 != 0 { k } else { l };
+            }
+            let d1 = live && l == i;
+            let d2 = live && l + 1 == i;
+            let d = d1 || d2;
+            one[p] |= if d1 { 1u64 << i } else { 0 };
+            two[p] |= if d2 { 1u64 << i } else { 0 };
+            cut[p] |= if live && l > 0 { 1u64 << l } else { 0 };
+            hi[p] = if d1 {
+                i
+            } else if d2 {
+                i - 1
+            } else {
+                hi[p]
+            };
+            lo[p] = if d { 0 } else { l };
+            kdefl[p] = if d { 0 } else { kdefl[p] };
+            changed |= d;
+        }
+        if !changed {
+            break;
+        }
+    }
+    for k in 1..N {
+        for p in 0..L {
+            let z = (cut[p] >> k) & 1 != 0;
+            h[k][k - 1][p] = if z { 0.0 } else { h[k][k - 1][p] };
+        }
+    }
 }
 
 /// Vectorised shifts and first column for every lane with `act[p]` (window
@@ -586,24 +599,51 @@ fn first_columns<const N: usize, const L: usize>(
     v2: &mut [f64; L],
     v3: &mut [f64; L],
 ) {
-    // Gather (indices clamped to a valid window for inactive lanes).
-    let mut g = [[0.0f64; L]; 13];
+    // Gather (indices clamped to a valid window for inactive lanes), by flat offsets
+    // into the SoA block (`h[r][c][p]` is element `(r N + c) L + p`) from the diagonal
+    // entries `(i, i)` and `(l, l)`, so the lane loop has no bounds checks and compiles
+    // to vector gathers where the target has them.
+    let mut g = [[0.0f64; L]; 10];
     let mut e20 = [false; L];
     let mut e10 = [false; L];
+    let mut di = [0usize; L];
+    let mut dl = [0usize; L];
     for p in 0..L {
         let (l, i) = if act[p] { (lo[p], hi[p] - 1) } else { (0, 2) };
-        g[0][p] = h[i - 1][i - 1][p];
-        g[1][p] = h[i - 1][i][p];
-        g[2][p] = h[i][i - 1][p];
-        g[3][p] = h[i][i][p];
-        g[4][p] = h[i - 1][i - 2][p];
-        g[5][p] = h[l + 1][l][p]; // also h21 of the first column
-        g[6][p] = h[l + 2][l + 1][p]; // also h32
-        g[7][p] = h[l][l][p]; // also hmm
-        g[8][p] = h[l + 1][l + 1][p];
-        g[9][p] = h[l][l + 1][p];
+        debug_assert!(l + 2 <= i && i < N);
+        di[p] = i * (N + 1) * L + p;
+        dl[p] = l * (N + 1) * L + p;
         e20[p] = kdefl[p].is_multiple_of(20);
         e10[p] = kdefl[p].is_multiple_of(10);
+    }
+    let flat = h.as_ptr().cast::<f64>();
+    // Offsets of (i-1, i-1), (i-1, i), (i, i-1), (i, i), (i-1, i-2) from (i, i), and of
+    // (l+1, l), (l+2, l+1), (l, l), (l+1, l+1), (l, l+1) from (l, l), as (+, -) parts.
+    let from_i = [
+        (0, (N + 1) * L),
+        (0, N * L),
+        (0, L),
+        (0, 0),
+        (0, (N + 2) * L),
+    ];
+    let from_l = [
+        (N * L, 0),
+        ((2 * N + 1) * L, 0),
+        (0, 0),
+        ((N + 1) * L, 0),
+        (L, 0),
+    ];
+    for (e, &(add, sub)) in from_i.iter().enumerate() {
+        for p in 0..L {
+            // SAFETY: 2 <= i < N, so (i-1, i-2) .. (i, i) lie inside the N x N x L block.
+            g[e][p] = unsafe { *flat.add(di[p] + add - sub) };
+        }
+    }
+    for (e, &(add, sub)) in from_l.iter().enumerate() {
+        for p in 0..L {
+            // SAFETY: l + 2 <= i < N, so (l, l) .. (l+2, l+1) lie inside the block.
+            g[5 + e][p] = unsafe { *flat.add(dl[p] + add - sub) };
+        }
     }
     // Rare cases (shift matrix outside [SMALL, BIG], first column outside
     // [V_LO, V_HI]) need divisions; they are only computed when some lane needs
@@ -799,88 +839,69 @@ fn soa_core<const N: usize, const L: usize, const FMA: bool>(
 
     hessenberg_soa::<N, L, FMA>(h);
 
-    // Per-sweep lane data.
+    // Per-sweep lane data. `one[p]` / `two[p]`: bit `i` marks a 1x1 block at row `i` /
+    // a 2x2 block at rows `i - 1, i`, deflated; their entries are never touched again
+    // (no later update reaches rows or columns at or below a lane's `hi`), so their
+    // eigenvalues are read once the iteration is over, outside the lockstep loop.
     let mut act = [false; L];
-    let mut mm = [0usize; L];
-    let mut ii = [0usize; L];
+    let mut one = [0u64; L];
+    let mut two = [0u64; L];
     let mut v1 = [0.0f64; L];
     let mut v2 = [0.0f64; L];
     let mut v3 = [0.0f64; L];
     loop {
+        let neg = neg_bits(h, &lo, &hi, smlnum);
+        deflate::<N, L>(h, &neg, &mut lo, &mut hi, &mut kdefl, &mut one, &mut two);
+        // Budget, and the sweep window `lo..=hi-1` (size >= 3 after `deflate`).
+        let mut mmf = [f64::INFINITY; L];
+        let mut iif = [0.0f64; L];
         let mut kmin = N;
         let mut kmax = 0;
-        let (sml, cand) = if N < 64 {
-            neg_masks(h, &lo, &hi, smlnum)
-        } else {
-            ([0; L], [0; L])
-        };
         for p in 0..L {
-            act[p] = false;
-            // Deflate as far as possible.
-            while hi[p] > 0 {
-                let i = hi[p] - 1;
-                let l = if N < 64 {
-                    find_l(h, p, i, lo[p], sml[p], cand[p], smlnum)
-                } else {
-                    scan(h, p, i, lo[p], smlnum)
-                };
-                if l > 0 {
-                    h[l][l - 1][p] = 0.0;
-                }
-                lo[p] = l;
-                if l == i {
-                    re[p][i] = h[i][i][p];
-                    im[p][i] = 0.0;
-                    hi[p] -= 1;
-                } else if l + 1 == i {
-                    let (r1, i1, r2, i2) = lanv2(
-                        h[i - 1][i - 1][p],
-                        h[i - 1][i][p],
-                        h[i][i - 1][p],
-                        h[i][i][p],
-                    );
-                    re[p][i - 1] = r1;
-                    im[p][i - 1] = i1;
-                    re[p][i] = r2;
-                    im[p][i] = i2;
-                    hi[p] -= 2;
-                } else {
-                    break;
-                }
-                lo[p] = 0;
-                kdefl[p] = 0;
-            }
-            if hi[p] == 0 {
-                continue;
-            }
-            if budget[p] == 0 {
-                ok[p] = false;
-                hi[p] = 0;
-                continue;
-            }
-            budget[p] -= 1;
-            kdefl[p] += 1;
-            act[p] = true;
-            mm[p] = lo[p];
-            ii[p] = hi[p] - 1;
-            kmin = kmin.min(mm[p]);
-            kmax = kmax.max(ii[p]);
-        }
-        if kmin < kmax {
-            first_columns(h, &act, &lo, &hi, &kdefl, &mut v1, &mut v2, &mut v3);
+            let live = hi[p] > 0;
+            let fail = live && budget[p] == 0;
+            ok[p] &= !fail;
+            hi[p] = if fail { 0 } else { hi[p] };
+            let a = live && !fail;
+            budget[p] -= usize::from(a);
+            kdefl[p] += usize::from(a);
+            act[p] = a;
+            let top = hi[p].saturating_sub(1);
+            mmf[p] = if a { lo[p] as f64 } else { f64::INFINITY };
+            iif[p] = if a { top as f64 } else { 0.0 };
+            kmin = if a { kmin.min(lo[p]) } else { kmin };
+            kmax = if a { kmax.max(top) } else { kmax };
         }
         if kmin >= kmax {
             break;
         }
-        let mut mmf = [f64::INFINITY; L];
-        let mut iif = [0.0f64; L];
-        for p in 0..L {
-            if act[p] {
-                mmf[p] = mm[p] as f64;
-                iif[p] = ii[p] as f64;
-            }
-        }
+        first_columns(h, &act, &lo, &hi, &kdefl, &mut v1, &mut v2, &mut v3);
         sweep::<N, L, FMA>(h, &mmf, &iif, &v1, &v2, &v3, kmin, kmax);
+    }
+    // Eigenvalues of the deflated blocks (a lane that ran out of budget has ok = false).
+    for p in 0..L {
+        for i in 0..N {
+            let on = (one[p] >> i) & 1 != 0;
+            re[p][i] = if on { h[i][i][p] } else { re[p][i] };
+            im[p][i] = if on { 0.0 } else { im[p][i] };
+        }
+    }
+    for p in 0..L {
+        let mut t = two[p];
+        while t != 0 {
+            let i = t.trailing_zeros() as usize;
+            t &= t - 1;
+            let (r1, i1, r2, i2) = lanv2(
+                h[i - 1][i - 1][p],
+                h[i - 1][i][p],
+                h[i][i - 1][p],
+                h[i][i][p],
+            );
+            re[p][i - 1] = r1;
+            im[p][i - 1] = i1;
+            re[p][i] = r2;
+            im[p][i] = i2;
+        }
     }
 
     for p in 0..L {
