@@ -133,14 +133,24 @@ fn report_lanes_core<const L: usize>(
     let (mut f, mut s) = ([[0.0f64; L]; 6], [[0.0f64; L]; 6]);
     let mut rare = [false; L];
     for m in 0..6 {
+        // A real nu (b = 0, every stable mode of an undamped point) needs neither the
+        // first square root nor the division, when no lane of this mode needs them:
+        // in range sqrt(a * a) is |a| exactly and b / (2 t) is b (a signed zero), so the
+        // values stay bit for bit those of `csqrt`. Both are per-mode vector branches;
+        // they save ~1/3 of the divide/sqrt-unit work on a typical map.
+        let real = (0..L).all(|p| nu_im[p][m] == 0.0);
         for p in 0..L {
             let (a, b) = (-nu_re[p][m], -nu_im[p][m]);
             let big = a.abs().max(b.abs());
             rare[p] |= !(1e-150..=1e150).contains(&big) && big != 0.0;
             // csqrt(a, b), branch-free: same operations as `csqrt` in range.
-            let r = (a * a + b * b).sqrt();
+            let r = if real {
+                a.abs()
+            } else {
+                (a * a + b * b).sqrt()
+            };
             let t = ((a.abs() + r) * 0.5).sqrt();
-            let q = b / (2.0 * t);
+            let q = if real { b } else { b / (2.0 * t) };
             let pos = a >= 0.0;
             let zero = a == 0.0 && b == 0.0;
             let re = if zero {
@@ -375,6 +385,14 @@ mod tests {
                         _ => (re[p][m], im[p][m]) = (a, 0.0),
                     }
                     m += 1;
+                }
+            }
+            if round % 3 == 0 {
+                // Modes real in every lane (the per-mode fast path), with both zero signs.
+                for p in 0..L {
+                    for m in 0..4 {
+                        im[p][m] = if (p + m) % 2 == 0 { 0.0 } else { -0.0 };
+                    }
                 }
             }
             let k = 1 + round % L;
