@@ -14,15 +14,15 @@ def columns_frame(
     names: list[str],
     cols: dict[str, Any],
     summary: bool,
-    n_modes: int,
     mode_dtype: type[np.integer[Any]],
 ) -> pl.DataFrame:
     """The frame from the kernel's columns (moved from Rust, wrapped without copying).
 
     ``names`` label the ``axis{k}`` columns; the summary columns (``sigma_max``,
     ``f_hz_at_max``, ``unstable``, ``pair_disc``; see ``eekrs.sweep``) are computed by the
-    kernel, in parallel. The long format numbers the ``n_modes`` roots of a point in a
-    ``mode`` column of ``mode_dtype``.
+    kernel, in parallel. The long format numbers the roots of a point in a
+    ``mode`` column of ``mode_dtype``; the kernel fills it (Int8 up to 127 modes, else
+    Int16) and repeats ``converged`` per row, in parallel.
     """
     out: dict[str, Any] = {name: cols[f"axis{k}"] for k, name in enumerate(names)}
     out["point"] = cols["point"]
@@ -32,10 +32,8 @@ def columns_frame(
             out[c] = cols[c]
         out["converged"] = ok
         return pl.DataFrame(out)
-    out |= {
-        "mode": np.tile(np.arange(n_modes, dtype=mode_dtype), ok.size),
-        "f_hz": cols["f_hz"],
-        "sigma": cols["sigma"],
-        "converged": np.repeat(ok, n_modes),
-    }
+    mode = cols["mode"]
+    if mode.dtype != mode_dtype:
+        mode = mode.astype(mode_dtype)
+    out |= {"mode": mode, "f_hz": cols["f_hz"], "sigma": cols["sigma"], "converged": ok}
     return pl.DataFrame(out)

@@ -395,7 +395,7 @@ class LinearModel:
         kernel = self._kernel.sweep_grid if grid else self._kernel.evaluate_points
         slots = [self._names.index(x) for x in arrays]
         cols = kernel(self.vector(), slots, list(arrays.values()), 0, n, not summary)
-        return columns_frame(list(arrays), cols, summary, self._n, np.int16)
+        return columns_frame(list(arrays), cols, summary, np.int16)
 
     def sweep(self, *, summary: bool = False, **axes: Any) -> pl.DataFrame:
         """Roots over the cartesian grid of ``axes`` (last axis fastest); the frame of

@@ -98,7 +98,7 @@ def _guard_size(n_points: int, n_cols: int, summary: bool) -> None:
 
 def _frame(names: list[str], cols: dict[str, Any], summary: bool) -> pl.DataFrame:
     """The clutch frame from the kernel's columns (six modes, ``mode`` as Int8)."""
-    return columns_frame(names, cols, summary, NMODES, np.int8)
+    return columns_frame(names, cols, summary, np.int8)
 
 
 def _chunks(n: int, size: int) -> Iterator[tuple[int, int]]:

@@ -55,6 +55,8 @@ pub(super) unsafe trait Zeroable: Copy {}
 unsafe impl Zeroable for f64 {}
 unsafe impl Zeroable for i64 {}
 unsafe impl Zeroable for u8 {}
+unsafe impl Zeroable for i8 {}
+unsafe impl Zeroable for i16 {}
 unsafe impl Zeroable for bool {}
 
 /// A zero-filled column of `n` values, or a Python `GridTooLargeError`-class error when the
@@ -108,7 +110,8 @@ fn advise_huge_pages(ptr: *mut u8, len: usize) {
 
 /// Evaluate points `start..start+count` and return the frame's columns as a dict of NumPy
 /// arrays: `point`, `converged` and one `axis{k}` column per varying parameter; when `long`,
-/// `f_hz`, `sigma` (one row per root, axis and point values repeated per root), else the
+/// `mode`, `f_hz`, `sigma` (one row per root, axis, point and `converged` values repeated
+/// per root), else the
 /// one-row-per-point summary of [`crate::kernel::summary`] (`sigma_max`, `f_hz_at_max`,
 /// `unstable`, `pair_disc`), computed in parallel here.
 pub(super) fn interruptible<'py, Mo: Model, S: PointSource>(
@@ -177,6 +180,29 @@ pub(super) fn interruptible<'py, Mo: Model, S: PointSource>(
     if long {
         out.set_item("f_hz", f.into_pyarray(py))?;
         out.set_item("sigma", s.into_pyarray(py))?;
+        // `mode` (Int8 up to 127 modes, else Int16) and `converged` repeated per row,
+        // filled in parallel here rather than by NumPy's serial tile / repeat afterwards.
+        if m <= i8::MAX as usize {
+            let mode = mode_column::<i8>(py, &pool, n, m)?;
+            out.set_item("mode", mode.into_pyarray(py))?;
+        } else {
+            let mode = mode_column::<i16>(py, &pool, n, m)?;
+            out.set_item("mode", mode.into_pyarray(py))?;
+        }
+        let mut conv = alloc::<bool>(py, rows)?;
+        py.detach(|| {
+            pool.install(|| {
+                conv.par_chunks_mut(CHUNK * m)
+                    .zip(ok.par_chunks(CHUNK))
+                    .for_each(|(rows, ok)| {
+                        for (row, &o) in rows.chunks_mut(m).zip(ok) {
+                            row.fill(o);
+                        }
+                    })
+            })
+        });
+        out.set_item("converged", conv.into_pyarray(py))?;
+        return Ok(out);
     } else {
         let mut smax = alloc::<f64>(py, n)?;
         let mut fmax = alloc::<f64>(py, n)?;
@@ -205,6 +231,30 @@ pub(super) fn interruptible<'py, Mo: Model, S: PointSource>(
     }
     out.set_item("converged", ok.into_pyarray(py))?;
     Ok(out)
+}
+
+/// `0, 1, .., m-1` repeated for `n` points (the long frame's `mode` column; `m` fits `T`).
+fn mode_column<T: Zeroable + TryFrom<usize> + Send + Sync>(
+    py: Python<'_>,
+    pool: &ThreadPool,
+    n: usize,
+    m: usize,
+) -> PyResult<Vec<T>> {
+    let pattern: Vec<T> = (0..m)
+        .map(|k| T::try_from(k).ok())
+        .collect::<Option<_>>()
+        .ok_or_else(|| to_pyerr(py, KernelError::TooLarge(format!("{m} modes"))))?;
+    let mut col = alloc::<T>(py, n * m)?;
+    py.detach(|| {
+        pool.install(|| {
+            col.par_chunks_mut(CHUNK * m).for_each(|chunk| {
+                for row in chunk.chunks_mut(m) {
+                    row.copy_from_slice(&pattern);
+                }
+            })
+        })
+    });
+    Ok(col)
 }
 
 fn base_of(py: Python<'_>, base: &PyReadonlyArray1<'_, f64>) -> PyResult<Vec<f64>> {
