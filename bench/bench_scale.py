@@ -20,8 +20,10 @@ The figure is the wall time of the whole call, frame or parquet file included.
 3. **Thread scaling**: the ``--thread-points`` (1e6) sweep in memory, long and summary, in
    fresh processes with ``RAYON_NUM_THREADS`` = each of ``--threads`` (1, 2), the thread
    counts interleaved run by run (``--thread-runs`` 5 processes each: a warm-up sweep, memory
-   touched once, then each format twice, the second call kept); medians and the speed-up
-   over the first count (target on this 2-core machine: >= 1.8x).
+   touched once, then each format four times, the first call dropped and the best of the
+   other three kept); medians and the speed-up over the first count (target on this 2-core
+   machine: >= 1.8x), as the ratio of the medians and as the median of the ratios of the
+   runs made back to back (``paired``: less exposed to the host's slow drifts).
 
 ``--max`` caps every size (``--max 1e7`` skips the 1e8 streamed runs); ``--sections`` picks
 sections. The machine is shared: the header prints the load average, quote medians/ratios.
@@ -129,10 +131,13 @@ THREAD_CHILD = PRELUDE + (
     "touched = np.ones(max(n, 10000) * 1000 // 8)\n"
     "del touched\n"
     "out = {'threads': eekrs._eekrs.num_threads()}\n"
-    "for name, summary in (('long', False), ('summary', True)) * 2:\n"
+    "for k, (name, summary) in enumerate((('long', False), ('summary', True)) * 4):\n"
     "    t0 = time.perf_counter()\n"
     "    df = eekrs.sweep(g, summary=summary, **ax)\n"
-    "    out[name] = time.perf_counter() - t0  # the second (warm) call is kept\n"
+    "    t = time.perf_counter() - t0\n"
+    "    # the first (cold) call of each format is dropped, the best of the other three kept\n"
+    "    if k >= 2:\n"
+    "        out[name] = min(out.get(name, t), t)\n"
     "    del df\n"
     "print(json.dumps(out))\n"
 )
@@ -405,13 +410,19 @@ def main() -> None:
             f"per run, median of {a.thread_runs})"
         )
         cols = " | ".join(f"RAYON_NUM_THREADS={t} points/s" for t in a.threads)
-        ups = " | ".join(f"speed-up {t}/{t0}" for t in a.threads[1:])
+        ups = " | ".join(f"speed-up {t}/{t0} | paired {t}/{t0}" for t in a.threads[1:])
         print(f"| format | {cols} | {ups} |")
-        print("|---|" + "---:|" * (2 * len(a.threads) - 1))
+        print("|---|" + "---:|" * (3 * len(a.threads) - 2))
         for name in ("long", "summary"):
             med = {t: statistics.median(thr[t][name]) for t in a.threads}
             rates = " | ".join(f"{a.thread_points / med[t]:,.0f}" for t in a.threads)
-            sp = " | ".join(f"{med[t0] / med[t]:.2f}x" for t in a.threads[1:])
+            paired = {
+                t: statistics.median(
+                    x / y for x, y in zip(thr[t0][name], thr[t][name], strict=True)
+                )
+                for t in a.threads[1:]
+            }
+            sp = " | ".join(f"{med[t0] / med[t]:.2f}x | {paired[t]:.2f}x" for t in a.threads[1:])
             print(f"| {name} | {rates} | {sp} |")
         print("(target: >= 1.8x at 2 threads)")
 

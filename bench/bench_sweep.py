@@ -51,9 +51,10 @@ the script touches ``--prefault-gb`` (4) GiB once before timing, so the peer tha
 does not pay the first touch for both.
 
 Figures are points per second of the whole call including the frame, median of
-``--repeat`` runs for eekrs and the SciPy loop and ``max(1, repeat - 1)`` for NumPy.
+``--repeat`` runs for eekrs and the SciPy loop and ``max(1, repeat - 1)`` for NumPy; the
+eekrs and NumPy runs alternate (eekrs first and last), and the eekrs run times are printed.
 
-Threads: eekrs runs first, on all rayon threads (``RAYON_NUM_THREADS`` to change). NumPy and
+Threads: eekrs runs on all rayon threads (``RAYON_NUM_THREADS`` to change). NumPy and
 SciPy loop over the matrices on one thread (their per-matrix LAPACK calls on 6x6 / 12x12
 are far below OpenBLAS's threading thresholds, so extra BLAS threads do no work; measured:
 same rate and CPU time with 1 or 2). The script sets ``OPENBLAS_NUM_THREADS=1`` before NumPy
@@ -240,6 +241,27 @@ def timed(fn, repeat: int) -> tuple[float, object]:
     return float(np.median(times)), out
 
 
+def alternated(fe, fn, repeat: int) -> tuple[float, float, object, object, str]:
+    """Runs ``fe`` ``repeat`` times and ``fn`` ``max(1, repeat - 1)`` times, alternating
+    (``fe`` first and last); the medians, the last result of each, ``fe``'s times."""
+    te: list[float] = []
+    tn: list[float] = []
+    oe = on = None
+    for r in range(max(repeat, 2)):
+        if r < repeat:
+            oe = None  # drop the previous result before the next run
+            t0 = time.perf_counter()
+            oe = fe()
+            te.append(time.perf_counter() - t0)
+        if r < max(1, repeat - 1):
+            on = None
+            t0 = time.perf_counter()
+            on = fn()
+            tn.append(time.perf_counter() - t0)
+    spread = " ".join(f"{t:.3f}" for t in te)
+    return float(np.median(te)), float(np.median(tn)), oe, on, spread
+
+
 def matched_error(le: np.ndarray, lp: np.ndarray, chunk: int = 65536) -> tuple[float, int]:
     """Order-independent comparison of two (m x 6) root sets: the largest distance from a
     root of either set to the nearest root of the other, relative to ``|lambda|`` (the
@@ -381,10 +403,16 @@ def main() -> None:
         f"OPENBLAS_NUM_THREADS={os.environ['OPENBLAS_NUM_THREADS']}, "
         f"load average {os.getloadavg()[0]:.2f}"
     )
-    # eekrs first: nothing from NumPy/SciPy has run yet that could hold a core.
-    t_e, df_e = timed(lambda: eekrs.sweep(g, mu=mu, k_f=k_f), a.repeat)
+    # eekrs and NumPy alternate (E N E N ... E), so both peers' runs spread over the same
+    # stretch of time: this VM's host slows it down in bursts of seconds, which would
+    # otherwise land on all of one peer's short runs.
+    t_e, t_n, df_e, df_n, spread = alternated(
+        lambda: eekrs.sweep(g, mu=mu, k_f=k_f),
+        lambda: numpy_peer(g, mu, k_f),
+        a.repeat,
+    )
     n_bad = int((~df_e["converged"]).sum())
-    t_n, df_n = timed(lambda: numpy_peer(g, mu, k_f), max(1, a.repeat - 1))
+    print(f"eekrs runs [s]: {spread}")
     acc_n = accuracy(df_e, df_n)
     print(f"eekrs.sweep       {npts / t_e:12,.0f} points/s  ({t_e * 1e6 / npts:.3f} us/point)")
     print(f"numpy batched     {npts / t_n:12,.0f} points/s  ({t_n * 1e6 / npts:.3f} us/point)")

@@ -26,14 +26,14 @@ use super::params::ClutchParams;
 pub type Mat6 = SMatrix<f64, 6, 6>;
 
 /// Cushion spring stiffnesses `(k_xf, k_xr, k_yf, k_yr)` from paper Eq. 1.
-#[inline]
+#[inline(always)]
 pub fn cushion_split(k_c: f64, gamma: f64) -> [f64; 4] {
     let q = k_c / 4.0;
     [q, q, gamma * q, q / gamma]
 }
 
 /// The symmetric stiffness `K_s` and friction part `K_mu` as row-major arrays.
-#[inline]
+#[inline(always)]
 pub fn stiffness_parts(p: &ClutchParams) -> ([[f64; 6]; 6], [[f64; 6]; 6]) {
     let d = p.derived();
     let r = d.r;
@@ -70,7 +70,7 @@ pub fn stiffness_parts(p: &ClutchParams) -> ([[f64; 6]; 6], [[f64; 6]; 6]) {
 }
 
 /// Diagonal of `M`: `[I_x, I_y, m_f, m_f, m_f, m_f]`.
-#[inline]
+#[inline(always)]
 pub fn mass_diagonal(p: &ClutchParams) -> [f64; 6] {
     let d = p.derived();
     [d.i_x, d.i_y, d.m_f, d.m_f, d.m_f, d.m_f]
@@ -85,7 +85,7 @@ pub fn matrices(p: &ClutchParams) -> (Mat6, Mat6) {
 }
 
 /// `M^-1/2 K M^-1/2`, built straight from the parameters into `a` (the hot path).
-#[inline]
+#[inline(always)]
 pub fn scaled_stiffness(p: &ClutchParams, a: &mut [[f64; 6]; 6]) {
     let (ks, kmu) = stiffness_parts(p);
     let s = mass_diagonal(p).map(|m| 1.0 / m.sqrt());
@@ -96,18 +96,88 @@ pub fn scaled_stiffness(p: &ClutchParams, a: &mut [[f64; 6]; 6]) {
     }
 }
 
-/// Lane `lane` of a batch := [`scaled_stiffness`] of `p` (written in the solver's layout).
-#[inline]
-pub fn scaled_stiffness_lane<const L: usize>(
-    p: &ClutchParams,
-    lane: usize,
-    h: &mut SoaBatch<6, L>,
-) {
-    let mut a = [[0.0; 6]; 6];
-    scaled_stiffness(p, &mut a);
-    for i in 0..6 {
-        for j in 0..6 {
-            h.0[i][j][lane] = a[i][j];
+/// Lanes `0..ps.len()` of a zeroed batch := [`scaled_stiffness`] of each point (the
+/// sweep's builder). The parameters are first laid out across lanes, so the build itself
+/// (inertias, square roots, divisions, 36 entries) runs as one loop over lanes that the
+/// compiler vectorises; each lane runs exactly [`scaled_stiffness`], so the values are
+/// the same bit for bit (tested). Lanes past `ps.len()` stay zero.
+pub fn scaled_stiffness_lanes<const L: usize>(ps: &[ClutchParams], h: &mut SoaBatch<6, L>) {
+    assert!(ps.len() <= L, "{} points for {L} lanes", ps.len());
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F (checked just above).
+            unsafe { lanes_avx512(ps, h) };
+            return;
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked just above).
+            unsafe { lanes_avx2(ps, h) };
+            return;
+        }
+    }
+    lanes_core(ps, h);
+}
+
+/// [`lanes_core`] compiled for 512-bit vectors (no FMA is enabled, and Rust never contracts
+/// `a * b + c` by itself, so every value stays bit-identical to the baseline build).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn lanes_avx512<const L: usize>(ps: &[ClutchParams], h: &mut SoaBatch<6, L>) {
+    lanes_core(ps, h);
+}
+
+/// [`lanes_core`] compiled for 256-bit vectors (as [`lanes_avx512`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn lanes_avx2<const L: usize>(ps: &[ClutchParams], h: &mut SoaBatch<6, L>) {
+    lanes_core(ps, h);
+}
+
+#[inline(always)]
+fn lanes_core<const L: usize>(ps: &[ClutchParams], h: &mut SoaBatch<6, L>) {
+    // Field by field across lanes; an override is a (present, value) pair. Unused lanes
+    // get a harmless point (lane 0's) and are masked out when written.
+    let Some(first) = ps.first() else { return };
+    let mut f = [[0.0f64; L]; 12];
+    let mut has = [[false; L]; 4];
+    for p in 0..L {
+        let q = ps.get(p).unwrap_or(first);
+        let v = [q.mu, q.k_f, q.k_c, q.gamma, q.r_i, q.r_o, q.l, q.rho];
+        for (x, &y) in f.iter_mut().zip(v.iter()) {
+            x[p] = y;
+        }
+        for (k, o) in [q.i_x, q.i_y, q.m_f, q.r].into_iter().enumerate() {
+            has[k][p] = o.is_some();
+            f[8 + k][p] = o.unwrap_or(0.0);
+        }
+    }
+    let n = ps.len();
+    for p in 0..L {
+        let opt = |k: usize| if has[k][p] { Some(f[8 + k][p]) } else { None };
+        let q = ClutchParams {
+            mu: f[0][p],
+            k_f: f[1][p],
+            k_c: f[2][p],
+            gamma: f[3][p],
+            r_i: f[4][p],
+            r_o: f[5][p],
+            l: f[6][p],
+            rho: f[7][p],
+            i_x: opt(0),
+            i_y: opt(1),
+            m_f: opt(2),
+            r: opt(3),
+            alpha: 0.0,
+            beta: 0.0,
+        };
+        let mut a = [[0.0; 6]; 6];
+        scaled_stiffness(&q, &mut a);
+        let live = p < n;
+        for i in 0..6 {
+            for j in 0..6 {
+                h.0[i][j][p] = if live { a[i][j] } else { 0.0 };
+            }
         }
     }
 }
@@ -149,6 +219,53 @@ pub fn first_order_damped(p: &ClutchParams, a: &mut [[f64; 12]; 12]) {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
+
+    /// The lane builder (vectorised, dispatched) gives every lane exactly the scalar
+    /// builder's bits, for full and partial groups, with and without overrides, and
+    /// leaves unused lanes zero.
+    #[test]
+    fn lane_builder_matches_scalar_bitwise() {
+        const L: usize = 32;
+        let mut pts = Vec::new();
+        for k in 0..L {
+            let x = k as f64;
+            let mut p = sample();
+            p.mu = 0.02 * x;
+            p.k_f = 1e6 * (1.0 + x);
+            p.gamma = 0.5 + 0.05 * x;
+            p.r_o = 0.11 + 1e-3 * x;
+            if k % 3 == 0 {
+                p.i_x = Some(0.01 + 1e-4 * x);
+            }
+            if k % 4 == 1 {
+                p.m_f = Some(0.5 + 0.01 * x);
+                p.r = Some(0.09);
+            }
+            if k % 5 == 2 {
+                p.i_y = Some(0.02);
+            }
+            pts.push(p);
+        }
+        for n in [0, 1, 7, L] {
+            let mut h = SoaBatch::<6, L>::zeroed();
+            scaled_stiffness_lanes(&pts[..n], &mut h);
+            for lane in 0..L {
+                let mut a = [[0.0; 6]; 6];
+                if lane < n {
+                    scaled_stiffness(&pts[lane], &mut a);
+                }
+                for i in 0..6 {
+                    for j in 0..6 {
+                        assert_eq!(
+                            h.0[i][j][lane].to_bits(),
+                            a[i][j].to_bits(),
+                            "n = {n}, lane {lane}, entry ({i}, {j})"
+                        );
+                    }
+                }
+            }
+        }
+    }
 
     pub(crate) fn sample() -> ClutchParams {
         ClutchParams {

@@ -248,7 +248,7 @@ impl ClutchParams {
     }
 
     /// Plate mass, lumped masses, inertias and contact radius.
-    #[inline]
+    #[inline(always)]
     pub fn derived(&self) -> Derived {
         let (ro2, ri2) = (self.r_o * self.r_o, self.r_i * self.r_i);
         let t = 2.0 * self.l;

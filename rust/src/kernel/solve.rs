@@ -5,7 +5,7 @@
 //! [`super::roots`]. Damped (`alpha` or `beta` nonzero): the 12x12 first-order matrix of
 //! [`super::clutch::first_order_damped`], roots with `Im > 0`.
 
-use super::clutch::{first_order_damped_lane, scaled_stiffness_lane};
+use super::clutch::{first_order_damped_lane, scaled_stiffness_lanes};
 use super::eig::batch::{self, Path, SoaBatch};
 use super::eig::NoConvergence;
 use super::params::{ClutchParams, NPARAM};
@@ -131,9 +131,7 @@ fn solve_group<const L: usize>(
     let k = group.len();
     if group.iter().all(|p| !p.is_damped()) {
         let mut h = SoaBatch::<6, L>::zeroed();
-        for (lane, p) in group.iter().enumerate() {
-            scaled_stiffness_lane(p, lane, &mut h);
-        }
+        scaled_stiffness_lanes(group, &mut h);
         let (mut re, mut im, mut good) = ([[0.0; 6]; L], [[0.0; 6]; L], [false; L]);
         batch::eigvals_soa_on::<6, L>(path, &mut h, &mut re, &mut im, &mut good);
         report_undamped_lanes(&re, &im, k, f, s);

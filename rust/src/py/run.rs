@@ -17,8 +17,11 @@ use crate::kernel::sweep::{
 };
 use crate::kernel::KernelError;
 
-/// Points per GIL-free batch: ~50 ms of work on two cores, so Ctrl-C answers fast.
-pub const BATCH: usize = 1 << 15;
+/// Points per GIL-free batch: ~35 ms of undamped work on two cores, so Ctrl-C answers
+/// fast; each batch ends by waiting for the slower worker's last chunk, so batches much
+/// smaller than this leave a core idle a measurable share of the time (2^15 points: 31
+/// joins per 10^6 points).
+pub const BATCH: usize = 1 << 17;
 
 /// The thread pool of this process. After `fork` the child inherits the parent's pool
 /// bookkeeping but none of its threads, so a pool built by another pid is abandoned
