@@ -298,6 +298,23 @@ mod tests {
         let mut p = base.to_vec();
         grid.fill(5, &mut p);
         assert_eq!((p[0], p[1], p[2]), (1.0, 20.0, 200.0));
+        // the odometer of fill_many gives the points of fill, from any start, across
+        // the wrap of every axis
+        for first in 0..24u64 {
+            for count in 0..=(24 - first as usize) {
+                let mut many = Vec::new();
+                grid.fill_many(first, count, &mut many);
+                let mut one = Vec::new();
+                for i in 0..count as u64 {
+                    let mut p = base.to_vec();
+                    grid.fill(first + i, &mut p);
+                    one.extend_from_slice(&p);
+                }
+                // bits: unset overrides are NaN
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&many), bits(&one), "first {first}, count {count}");
+            }
+        }
     }
 
     #[test]

@@ -69,6 +69,17 @@ pub trait PointSource: Sync {
     fn base(&self) -> &[f64];
     /// Overwrite the varying slots of `p` (which starts as a copy of `base`) for point `idx`.
     fn fill(&self, idx: u64, p: &mut [f64]);
+    /// Appends the full parameter vectors of points `first..first+count` to `ps` (base
+    /// values with the axis values filled in): the same values as [`PointSource::fill`]
+    /// point by point, which is what the default does.
+    fn fill_many(&self, first: u64, count: usize, ps: &mut Vec<f64>) {
+        let np = self.base().len();
+        for i in 0..count {
+            ps.extend_from_slice(self.base());
+            let at = ps.len() - np;
+            self.fill(first + i as u64, &mut ps[at..]);
+        }
+    }
     /// Number of varying parameters (axes or columns).
     fn n_axes(&self) -> usize;
     /// The value of varying parameter `axis` at point `idx`.
@@ -143,6 +154,32 @@ impl PointSource for Grid<'_> {
             let n = a.values.len() as u64;
             p[a.slot] = a.values[(idx % n) as usize];
             idx /= n;
+        }
+    }
+    /// An odometer over the grid index (last axis fastest): one division per axis per
+    /// call instead of per point.
+    fn fill_many(&self, first: u64, count: usize, ps: &mut Vec<f64>) {
+        let np = self.base.len();
+        let mut ix: Vec<usize> = self
+            .axes
+            .iter()
+            .zip(&self.strides)
+            .map(|(a, &st)| ((first / st) % a.values.len() as u64) as usize)
+            .collect();
+        for _ in 0..count {
+            ps.extend_from_slice(self.base);
+            let at = ps.len() - np;
+            let row = &mut ps[at..];
+            for (a, &i) in self.axes.iter().zip(&ix) {
+                row[a.slot] = a.values[i];
+            }
+            for (a, i) in self.axes.iter().zip(ix.iter_mut()).rev() {
+                *i += 1;
+                if *i < a.values.len() {
+                    break;
+                }
+                *i = 0;
+            }
         }
     }
     fn n_axes(&self) -> usize {
@@ -247,10 +284,7 @@ pub fn run<M: Model, S: PointSource>(
             let np = model.n_params();
             let first = start + (c * CHUNK) as u64;
             let mut ps = Vec::with_capacity(ok.len() * np);
-            for i in 0..ok.len() {
-                ps.extend_from_slice(src.base());
-                src.fill(first + i as u64, &mut ps[i * np..(i + 1) * np]);
-            }
+            src.fill_many(first, ok.len(), &mut ps);
             model.roots_many(&ps, f, s, ok);
             for (i, okay) in ok.iter().enumerate() {
                 if !*okay {
