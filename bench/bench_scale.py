@@ -59,11 +59,15 @@ too noisy to quote, in particular the thread speed-up), ``--sizes 1e4,1e5 --stre
     | 10,000 | summary | 10,000 | 0.08 | 132,335 | 193 | 0 |
     | 100,000 | summary | 100,000 | 0.23 | 444,362 | 271 | 3 |
 
-    ### Thread scaling (100,000 points, in memory, a fresh process per run, median of 3)
-    | format | RAYON_NUM_THREADS=1 points/s | RAYON_NUM_THREADS=2 points/s | speed-up 2/1 |
-    |---|---:|---:|---:|
-    | long | 1,048,556 | 974,359 | 0.93x |
-    | summary | 554,200 | 532,296 | 0.96x |
+and the thread table of a full ``--sections threads`` run on the idle machine (its header
+is one line; folded here)::
+
+    ### Thread scaling (1,000,000 points, in memory, a fresh process per run, median of 5)
+    | format | RAYON_NUM_THREADS=1 points/s | RAYON_NUM_THREADS=2 points/s \
+    | speed-up 2/1 | paired 2/1 |
+    |---|---:|---:|---:|---:|
+    | long | 2,247,312 | 4,239,302 | 1.89x | 1.89x |
+    | summary | 2,002,127 | 3,765,382 | 1.88x | 1.86x |
     (target: >= 1.8x at 2 threads)
 """
 
