@@ -296,17 +296,28 @@ pub fn run<M: Model, S: PointSource>(
     Ok(())
 }
 
-/// Fill `out` (length `n * rep`) with varying parameter `axis` of points `start..start+n`,
-/// each value repeated `rep` times (6 for long-format frames, 1 for one row per point).
-pub fn axis_column<S: PointSource>(src: &S, axis: usize, start: u64, rep: usize, out: &mut [f64]) {
+/// Fill `out` (length `n * rep`) with `value(idx)` for points `idx` in `start..start+n`,
+/// each value repeated `rep` times (6 for long-format frames, 1 for one row per point), in
+/// parallel chunks of [`CHUNK`] points.
+pub fn repeat_rows<T: Copy + Send>(
+    out: &mut [T],
+    rep: usize,
+    start: u64,
+    value: impl Fn(u64) -> T + Sync,
+) {
     out.par_chunks_mut(CHUNK * rep)
         .enumerate()
         .for_each(|(c, chunk)| {
             let first = start + (c * CHUNK) as u64;
             for (i, row) in chunk.chunks_mut(rep).enumerate() {
-                row.fill(src.axis_value(first + i as u64, axis));
+                row.fill(value(first + i as u64));
             }
         });
+}
+
+/// [`repeat_rows`] of varying parameter `axis` of points `start..start+n`.
+pub fn axis_column<S: PointSource>(src: &S, axis: usize, start: u64, rep: usize, out: &mut [f64]) {
+    repeat_rows(out, rep, start, |idx| src.axis_value(idx, axis));
 }
 
 /// Owned-output convenience for tests and single-shot callers.

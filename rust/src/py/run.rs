@@ -13,7 +13,8 @@ use super::errors::to_pyerr;
 use crate::kernel::params::{ClutchParams, NPARAM};
 use crate::kernel::summary::{summarize, SummaryColumns};
 use crate::kernel::sweep::{
-    axis_column, run, Axis, ClutchModel, Columns, Grid, Model, PointSource, Scattered, CHUNK,
+    axis_column, repeat_rows, run, Axis, ClutchModel, Columns, Grid, Model, PointSource, Scattered,
+    CHUNK,
 };
 use crate::kernel::KernelError;
 
@@ -166,19 +167,7 @@ pub(super) fn interruptible<'py, Mo: Model, S: PointSource>(
         out.set_item(format!("axis{k}"), col.into_pyarray(py))?;
     }
     let mut point = alloc::<i64>(py, rows)?;
-    py.detach(|| {
-        pool.install(|| {
-            point
-                .par_chunks_mut(CHUNK * rep)
-                .enumerate()
-                .for_each(|(c, chunk)| {
-                    let first = start as i64 + (c * CHUNK) as i64;
-                    for (i, row) in chunk.chunks_mut(rep).enumerate() {
-                        row.fill(first + i as i64);
-                    }
-                })
-        })
-    });
+    py.detach(|| pool.install(|| repeat_rows(&mut point, rep, start, |idx| idx as i64)));
     out.set_item("point", point.into_pyarray(py))?;
     if long {
         out.set_item("f_hz", f.into_pyarray(py))?;
@@ -193,19 +182,9 @@ pub(super) fn interruptible<'py, Mo: Model, S: PointSource>(
             out.set_item("mode", mode.into_pyarray(py))?;
         }
         let mut conv = alloc::<bool>(py, rows)?;
-        py.detach(|| {
-            pool.install(|| {
-                conv.par_chunks_mut(CHUNK * m)
-                    .zip(ok.par_chunks(CHUNK))
-                    .for_each(|(rows, ok)| {
-                        for (row, &o) in rows.chunks_mut(m).zip(ok) {
-                            row.fill(o);
-                        }
-                    })
-            })
-        });
+        let at = |idx: u64| ok[(idx - start) as usize];
+        py.detach(|| pool.install(|| repeat_rows(&mut conv, m, start, at)));
         out.set_item("converged", conv.into_pyarray(py))?;
-        return Ok(out);
     } else {
         let mut smax = alloc::<f64>(py, n)?;
         let mut fmax = alloc::<f64>(py, n)?;
@@ -231,8 +210,8 @@ pub(super) fn interruptible<'py, Mo: Model, S: PointSource>(
         out.set_item("f_hz_at_max", fmax.into_pyarray(py))?;
         out.set_item("unstable", unstable.into_pyarray(py))?;
         out.set_item("pair_disc", disc.into_pyarray(py))?;
+        out.set_item("converged", ok.into_pyarray(py))?;
     }
-    out.set_item("converged", ok.into_pyarray(py))?;
     Ok(out)
 }
 

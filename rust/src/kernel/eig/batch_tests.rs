@@ -1,26 +1,8 @@
 //! Tests of the batched solver against the scalar one, nalgebra and adversarial cases.
 
 use super::super::hqr::eigvals;
+use super::super::hqr::tests::Rng;
 use super::*;
-
-pub(super) struct Rng(pub u64);
-impl Rng {
-    pub fn f(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545F4914F6CDD1D) >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
-    pub fn mat<const N: usize>(&mut self) -> [[f64; N]; N] {
-        let mut a = [[0.0; N]; N];
-        for row in a.iter_mut() {
-            for x in row.iter_mut() {
-                *x = self.f();
-            }
-        }
-        a
-    }
-}
 
 type C = (f64, f64);
 

@@ -694,4 +694,4 @@ fn hqr<M: SqMat>(h: &mut M, re: &mut [f64], im: &mut [f64]) -> Result<(), NoConv
 
 #[cfg(test)]
 #[path = "hqr_tests.rs"]
-mod tests;
+pub(super) mod tests;

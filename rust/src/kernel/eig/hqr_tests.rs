@@ -2,8 +2,8 @@
 
 use super::*;
 
-/// xorshift64*: deterministic, dependency-free test data.
-struct Rng(u64);
+/// xorshift64*: deterministic, dependency-free test data (also the batch tests').
+pub(in crate::kernel::eig) struct Rng(pub u64);
 impl Rng {
     fn u(&mut self) -> u64 {
         self.0 ^= self.0 >> 12;
@@ -12,10 +12,10 @@ impl Rng {
         self.0.wrapping_mul(0x2545F4914F6CDD1D)
     }
     /// uniform in [-1, 1)
-    fn f(&mut self) -> f64 {
+    pub fn f(&mut self) -> f64 {
         (self.u() >> 11) as f64 / (1u64 << 52) as f64 - 1.0
     }
-    fn mat<const N: usize>(&mut self) -> [[f64; N]; N] {
+    pub fn mat<const N: usize>(&mut self) -> [[f64; N]; N] {
         let mut a = [[0.0; N]; N];
         for row in a.iter_mut() {
             for x in row.iter_mut() {
