@@ -32,6 +32,7 @@ from .errors import (
     NoCrossingError,
 )
 from .linear import LinearModel
+from .memory import release_memory, reuse_limit
 from .sweep import evaluate, sweep
 
 __all__ = [
@@ -69,6 +70,8 @@ __all__ = [
     "plate_v",
     "plot",
     "read_metadata",
+    "release_memory",
+    "reuse_limit",
     "sensitivity",
     "simulate",
     "sweep",

@@ -3,6 +3,7 @@
 //! Nothing here depends on Python. Units are SI; `sigma = Re(lambda)` in 1/s and a point is
 //! unstable when `sigma > STABILITY_RTOL * |lambda|` for some mode.
 
+pub mod buffers;
 pub mod clutch;
 pub mod eig;
 pub mod error;

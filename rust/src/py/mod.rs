@@ -5,6 +5,7 @@
 //! without copying. The Python package owns defaults, validation messages and frames.
 
 mod arrays;
+mod columns;
 mod errors;
 mod linear;
 mod run;
@@ -26,6 +27,7 @@ fn _eekrs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::sweep_grid_py, m)?)?;
     m.add_function(wrap_pyfunction!(run::evaluate_points_py, m)?)?;
     m.add_function(wrap_pyfunction!(run::num_threads_py, m)?)?;
+    columns::register(m)?;
     time::register(m)?;
     linear::register(m)?;
     Ok(())

@@ -2,14 +2,16 @@
 //! a batch of points runs on rayon's pool, and between batches the GIL is taken back to
 //! check for Ctrl-C, which becomes `KeyboardInterrupt`.
 
-use numpy::{IntoPyArray, PyReadonlyArray1};
+use numpy::PyReadonlyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
 use rayon::{ThreadPool, ThreadPoolBuilder};
 use std::sync::{Arc, Mutex};
 
+use super::columns::{release, reusable, to_numpy, Zeroable};
 use super::errors::to_pyerr;
+use crate::kernel::buffers::Reusable;
 use crate::kernel::params::{ClutchParams, NPARAM};
 use crate::kernel::summary::{summarize, SummaryColumns};
 use crate::kernel::sweep::{
@@ -50,68 +52,6 @@ pub(super) fn pool() -> PyResult<Arc<ThreadPool>> {
     Ok(p)
 }
 
-/// Types whose all-zero bit pattern is a valid value (the result columns).
-///
-/// # Safety
-/// Implementors must be plain data for which all-zero bytes are a valid value.
-pub(super) unsafe trait Zeroable: Copy {}
-// SAFETY: 0.0, 0, 0 and false are all-zero bytes.
-unsafe impl Zeroable for f64 {}
-unsafe impl Zeroable for i64 {}
-unsafe impl Zeroable for u8 {}
-unsafe impl Zeroable for i8 {}
-unsafe impl Zeroable for i16 {}
-unsafe impl Zeroable for bool {}
-
-/// A zero-filled column of `n` values, or a Python `GridTooLargeError`-class error when the
-/// memory is not there.
-///
-/// The allocation is zeroed by the allocator (fresh pages from the OS are zero, so nothing
-/// is written here) and advised for transparent huge pages, so the rayon workers that fill
-/// it page it in, in parallel and 2 MiB at a time, instead of this thread touching every
-/// 4 KiB page first (that serial pass cost ~20 % of a 10^6-point long sweep on 2 cores).
-pub(super) fn alloc<T: Zeroable>(py: Python<'_>, n: usize) -> PyResult<Vec<T>> {
-    let too_large = || {
-        to_pyerr(
-            py,
-            KernelError::TooLarge(format!("cannot allocate {n} result values")),
-        )
-    };
-    if n == 0 || std::mem::size_of::<T>() == 0 {
-        return Ok(Vec::new());
-    }
-    let layout = std::alloc::Layout::array::<T>(n).map_err(|_| too_large())?;
-    // SAFETY: `layout` has nonzero size (n > 0, size_of::<T>() > 0).
-    let ptr = unsafe { std::alloc::alloc_zeroed(layout) }.cast::<T>();
-    if ptr.is_null() {
-        return Err(too_large());
-    }
-    advise_huge_pages(ptr.cast::<u8>(), layout.size());
-    // SAFETY: `ptr` was allocated by the global allocator with the layout of `[T; n]`
-    // (what `Vec<T>` with capacity `n` uses), and all-zero bytes are valid `T` values.
-    Ok(unsafe { Vec::from_raw_parts(ptr, n, n) })
-}
-
-/// `madvise(MADV_HUGEPAGE)` on the whole 2 MiB pages inside `[ptr, ptr + len)`; a hint only
-/// (ignored where THP is off or the range is too small).
-fn advise_huge_pages(ptr: *mut u8, len: usize) {
-    #[cfg(target_os = "linux")]
-    {
-        const HUGE: usize = 2 << 20;
-        let start = (ptr as usize).div_ceil(HUGE) * HUGE;
-        let end = (ptr as usize + len) / HUGE * HUGE;
-        if end > start {
-            // SAFETY: the range lies inside an allocation we own; MADV_HUGEPAGE changes no
-            // contents, only how the kernel backs the pages.
-            unsafe {
-                libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE);
-            }
-        }
-    }
-    #[cfg(not(target_os = "linux"))]
-    let _ = (ptr, len);
-}
-
 /// Evaluate points `start..start+count` and return the frame's columns as a dict of NumPy
 /// arrays: `point`, `converged` and one `axis{k}` column per varying parameter; when `long`,
 /// `mode`, `f_hz`, `sigma` (one row per root, axis, point and `converged` values repeated
@@ -141,9 +81,9 @@ pub(super) fn interruptible<'py, Mo: Model, S: PointSource>(
         ));
     }
     let pool = pool()?;
-    let mut f = alloc::<f64>(py, n * m)?;
-    let mut s = alloc::<f64>(py, n * m)?;
-    let mut ok = alloc::<bool>(py, n)?;
+    let mut f = reusable::<f64>(py, n * m)?;
+    let mut s = reusable::<f64>(py, n * m)?;
+    let mut ok = reusable::<bool>(py, n)?;
     let mut done = 0usize;
     while done < n {
         let b = BATCH.min(n - done);
@@ -162,34 +102,35 @@ pub(super) fn interruptible<'py, Mo: Model, S: PointSource>(
     let rows = n * rep;
     let out = PyDict::new(py);
     for k in 0..src.n_axes() {
-        let mut col = alloc::<f64>(py, rows)?;
+        let mut col = reusable::<f64>(py, rows)?;
         py.detach(|| pool.install(|| axis_column(src, k, start, rep, &mut col)));
-        out.set_item(format!("axis{k}"), col.into_pyarray(py))?;
+        out.set_item(format!("axis{k}"), to_numpy(py, col)?)?;
     }
-    let mut point = alloc::<i64>(py, rows)?;
+    let mut point = reusable::<i64>(py, rows)?;
     py.detach(|| pool.install(|| repeat_rows(&mut point, rep, start, |idx| idx as i64)));
-    out.set_item("point", point.into_pyarray(py))?;
+    out.set_item("point", to_numpy(py, point)?)?;
     if long {
-        out.set_item("f_hz", f.into_pyarray(py))?;
-        out.set_item("sigma", s.into_pyarray(py))?;
+        out.set_item("f_hz", to_numpy(py, f)?)?;
+        out.set_item("sigma", to_numpy(py, s)?)?;
         // `mode` (Int8 up to 127 modes, else Int16) and `converged` repeated per row,
         // filled in parallel here rather than by NumPy's serial tile / repeat afterwards.
         if m <= i8::MAX as usize {
             let mode = mode_column::<i8>(py, &pool, n, m)?;
-            out.set_item("mode", mode.into_pyarray(py))?;
+            out.set_item("mode", to_numpy(py, mode)?)?;
         } else {
             let mode = mode_column::<i16>(py, &pool, n, m)?;
-            out.set_item("mode", mode.into_pyarray(py))?;
+            out.set_item("mode", to_numpy(py, mode)?)?;
         }
-        let mut conv = alloc::<bool>(py, rows)?;
+        let mut conv = reusable::<bool>(py, rows)?;
         let at = |idx: u64| ok[(idx - start) as usize];
         py.detach(|| pool.install(|| repeat_rows(&mut conv, m, start, at)));
-        out.set_item("converged", conv.into_pyarray(py))?;
+        out.set_item("converged", to_numpy(py, conv)?)?;
+        release(ok);
     } else {
-        let mut smax = alloc::<f64>(py, n)?;
-        let mut fmax = alloc::<f64>(py, n)?;
-        let mut unstable = alloc::<bool>(py, n)?;
-        let mut disc = alloc::<f64>(py, n)?;
+        let mut smax = reusable::<f64>(py, n)?;
+        let mut fmax = reusable::<f64>(py, n)?;
+        let mut unstable = reusable::<bool>(py, n)?;
+        let mut disc = reusable::<f64>(py, n)?;
         py.detach(|| {
             pool.install(|| {
                 summarize(
@@ -205,18 +146,19 @@ pub(super) fn interruptible<'py, Mo: Model, S: PointSource>(
                 )
             })
         });
-        drop((f, s));
-        out.set_item("sigma_max", smax.into_pyarray(py))?;
-        out.set_item("f_hz_at_max", fmax.into_pyarray(py))?;
-        out.set_item("unstable", unstable.into_pyarray(py))?;
-        out.set_item("pair_disc", disc.into_pyarray(py))?;
-        out.set_item("converged", ok.into_pyarray(py))?;
+        release(f);
+        release(s);
+        out.set_item("sigma_max", to_numpy(py, smax)?)?;
+        out.set_item("f_hz_at_max", to_numpy(py, fmax)?)?;
+        out.set_item("unstable", to_numpy(py, unstable)?)?;
+        out.set_item("pair_disc", to_numpy(py, disc)?)?;
+        out.set_item("converged", to_numpy(py, ok)?)?;
     }
     Ok(out)
 }
 
 /// `0, 1, .., m-1` repeated for `n` points (the long frame's `mode` column; `m` fits `T`).
-fn mode_column<T: Zeroable + TryFrom<usize> + Send + Sync>(
+fn mode_column<T: Zeroable + Reusable + TryFrom<usize> + Send + Sync>(
     py: Python<'_>,
     pool: &ThreadPool,
     n: usize,
@@ -226,7 +168,7 @@ fn mode_column<T: Zeroable + TryFrom<usize> + Send + Sync>(
         .map(|k| T::try_from(k).ok())
         .collect::<Option<_>>()
         .ok_or_else(|| to_pyerr(py, KernelError::TooLarge(format!("{m} modes"))))?;
-    let mut col = alloc::<T>(py, n * m)?;
+    let mut col = reusable::<T>(py, n * m)?;
     py.detach(|| {
         pool.install(|| {
             col.par_chunks_mut(CHUNK * m).for_each(|chunk| {

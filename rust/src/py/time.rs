@@ -5,8 +5,8 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 
 use super::arrays::params_from;
+use super::columns::zeroed;
 use super::errors::to_pyerr;
-use super::run::alloc;
 use crate::kernel::time::{
     check_grid, check_steps, ContactModel, ContactStepper, LinearStepper, TimeError,
 };
@@ -58,7 +58,7 @@ pub fn linear_response_py<'py>(
     check_grid(dt, n).map_err(|e| time_err(py, e))?;
     let n = n as usize;
     let mut st = LinearStepper::new(&p, &x0, &v0, dt).map_err(|e| time_err(py, e))?;
-    let mut out = alloc::<f64>(py, 6 * n)?;
+    let mut out = zeroed::<f64>(py, 6 * n)?;
     for chunk in out.chunks_mut(6 * CHUNK_STEPS) {
         py.detach(|| st.fill(chunk)).map_err(|e| time_err(py, e))?;
         py.check_signals()?;
@@ -96,8 +96,8 @@ pub fn contact_response_py<'py>(
     let (xs, nbar) = (model.x_static.to_vec(), model.nbar.to_vec());
     let mut st = ContactStepper::new(model, &x0, &v0, dt, substeps).map_err(|e| time_err(py, e))?;
     let n = n as usize;
-    let mut out = alloc::<f64>(py, 6 * n)?;
-    let mut contact = alloc::<u8>(py, n)?;
+    let mut out = zeroed::<f64>(py, 6 * n)?;
+    let mut contact = zeroed::<u8>(py, n)?;
     let per = (CHUNK_STEPS / substeps.max(1) as usize).max(1);
     for (chunk, c) in out.chunks_mut(6 * per).zip(contact.chunks_mut(per)) {
         py.detach(|| st.fill(chunk, c))
