@@ -50,6 +50,14 @@ than reusing it (0.46 s for a fresh 240 MB array, 0.05 s once the memory has bee
 the script touches ``--prefault-gb`` (4) GiB once before timing, so the peer that runs first
 does not pay the first touch for both.
 
+Reuse: eekrs keeps the columns of a freed frame for the next sweep of the same shape
+(``eekrs.memory``), and each timed run drops its predecessor's frame first, so from the
+second run on eekrs writes into memory that is already mapped; the NumPy peer's arrays come
+from the allocator fresh each time, as they would in user code. The ``fresh memory`` row
+repeats the eekrs calls with reuse off (``eekrs.reuse_limit(0)``, right after the
+alternation, against the same NumPy median): what a one-off call, or ``df = sweep(...)``
+while the old frame is still alive, gets.
+
 Figures are points per second of the whole call including the frame, median of
 ``--repeat`` runs for eekrs and the SciPy loop and ``max(1, repeat - 1)`` for NumPy; the
 eekrs and NumPy runs alternate (eekrs first and last), and the eekrs run times are printed.
@@ -413,10 +421,21 @@ def main() -> None:
     )
     n_bad = int((~df_e["converged"]).sum())
     print(f"eekrs runs [s]: {spread}")
+    # The runs above reuse the previous frame's columns (eekrs.memory: each run drops its
+    # predecessor first). The same calls on fresh memory, as a one-off call in a new
+    # process or `df = sweep(...)` with the old frame still alive would get:
+    limit = eekrs.reuse_limit()
+    eekrs.reuse_limit(0)
+    t_f, _ = timed(lambda: eekrs.sweep(g, mu=mu, k_f=k_f), a.repeat)
+    eekrs.reuse_limit(limit)
     acc_n = accuracy(df_e, df_n)
     print(f"eekrs.sweep       {npts / t_e:12,.0f} points/s  ({t_e * 1e6 / npts:.3f} us/point)")
     print(f"numpy batched     {npts / t_n:12,.0f} points/s  ({t_n * 1e6 / npts:.3f} us/point)")
     print(f"ratio eekrs/numpy {t_n / t_e:.2f} x")
+    print(
+        f"eekrs.sweep, fresh memory {npts / t_f:12,.0f} points/s "
+        f"({t_f * 1e6 / npts:.3f} us/point), ratio eekrs/numpy {t_n / t_f:.2f} x"
+    )
     print(
         f"max |diff| / |lambda|: f {acc_n['f']:.1e}, sigma {acc_n['sigma']:.1e}, "
         f"lambda {acc_n['lam']:.1e} (includes coalescence points); "
@@ -429,6 +448,7 @@ def main() -> None:
     print(f"  numpy {describe_worst(acc_n, df_e, None)}")
     rows = [
         (f"eekrs, {threads} threads", npts, npts / t_e, None),
+        (f"eekrs, {threads} threads, fresh memory", npts, npts / t_f, None),
         ("NumPy batched", npts, npts / t_n, acc_n),
     ]
     del df_n

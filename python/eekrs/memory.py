@@ -1,8 +1,9 @@
 """Reuse of result memory between sweeps.
 
 A sweep's frame is large (a 10^6-point long frame holds ~250 MB of columns) and fresh
-memory from the operating system is zero-filled by the kernel on first touch, which costs
-~14 % of such a sweep. When a frame is freed, eekrs therefore keeps its columns (up to a
+memory from the operating system is zero-filled by the kernel on first touch: writing into
+the previous frame's memory instead makes such a sweep 7-9 % faster on a 2-core machine.
+When a frame is freed, eekrs therefore keeps its columns (up to a
 byte limit, oldest freed first) and the next sweep that needs columns of the same type and
 length writes into them: repeated maps of one size and the chunks of a streamed ``out=``
 sweep then skip that cost. Memory held this way is not returned to the operating system

@@ -2,8 +2,10 @@
 //!
 //! A 10^6-point long frame is ~250 MB of columns (`f_hz`, `sigma`, the axes, `point`,
 //! `mode`). Memory fresh from the OS costs a page fault and a kernel zero-fill on its first
-//! touch, ~14 % of such a sweep on two cores (perf: `clear_page_erms`), although a sweep
-//! overwrites every value anyway. So a column that its frame has released is kept on a
+//! touch, although a sweep overwrites every value anyway: on this 2-core VM, 5 % of a
+//! 10^6-point sweep's CPU samples (perf: `clear_page_erms`), and reuse makes such a sweep
+//! 7-9 % faster (paired A/B runs), more in a process whose memory the VM has not backed
+//! yet. So a column that its frame has released is kept on a
 //! [`Shelf`] (up to a byte limit) and handed to the next sweep that asks for a column of
 //! the same type and length: repeated maps of one size, and the chunks of a streamed
 //! sweep, then write into memory that is already mapped.
