@@ -152,31 +152,60 @@ fn lanes_core<const L: usize>(ps: &[ClutchParams], h: &mut SoaBatch<6, L>) {
             f[8 + k][p] = o.unwrap_or(0.0);
         }
     }
+    // Each lane below runs exactly the operations of `scaled_stiffness` (via
+    // `ClutchParams::derived`, `cushion_split`, `stiffness_parts`, `mass_diagonal`), in the
+    // same order, on plain per-lane values (no `Option`, no per-lane matrix), so that the
+    // loop over lanes vectorises.
+    let [mu, k_f, k_c, gamma, r_i, r_o, l, rho] = [0, 1, 2, 3, 4, 5, 6, 7].map(|k| f[k]);
     let n = ps.len();
     for p in 0..L {
-        let opt = |k: usize| if has[k][p] { Some(f[8 + k][p]) } else { None };
-        let q = ClutchParams {
-            mu: f[0][p],
-            k_f: f[1][p],
-            k_c: f[2][p],
-            gamma: f[3][p],
-            r_i: f[4][p],
-            r_o: f[5][p],
-            l: f[6][p],
-            rho: f[7][p],
-            i_x: opt(0),
-            i_y: opt(1),
-            m_f: opt(2),
-            r: opt(3),
-            alpha: 0.0,
-            beta: 0.0,
+        let (ro2, ri2) = (r_o[p] * r_o[p], r_i[p] * r_i[p]);
+        let t = 2.0 * l[p];
+        let m = rho[p] * std::f64::consts::PI * (ro2 - ri2) * t;
+        let inertia = m * (ro2 + ri2) / 4.0 + m * t * t / 12.0;
+        let m_f = if has[2][p] { f[10][p] } else { m / 4.0 };
+        let i_x = if has[0][p] { f[8][p] } else { inertia };
+        let i_y = if has[1][p] { f[9][p] } else { inertia };
+        let r = if has[3][p] {
+            f[11][p]
+        } else {
+            ((ro2 + ri2) / 2.0).sqrt()
         };
-        let mut a = [[0.0; 6]; 6];
-        scaled_stiffness(&q, &mut a);
-        let live = p < n;
+        let q = k_c[p] / 4.0;
+        let (kxf, kxr, kyf, kyr) = (q, q, gamma[p] * q, q / gamma[p]);
+        let kf = k_f[p];
+        let mut ks = [[0.0f64; 6]; 6];
+        ks[0][0] = r * r * (kyf + kyr);
+        ks[1][1] = r * r * (kxf + kxr);
+        ks[0][4] = r * kyf;
+        ks[0][5] = -r * kyr;
+        ks[1][2] = -r * kxf;
+        ks[1][3] = r * kxr;
+        ks[2][2] = kxf + 2.0 * kf;
+        ks[3][3] = kxr + 2.0 * kf;
+        ks[4][4] = kyf + 2.0 * kf;
+        ks[5][5] = kyr + 2.0 * kf;
+        for (i, j) in [(2, 4), (2, 5), (3, 4), (3, 5)] {
+            ks[i][j] = -kf;
+        }
+        for i in 0..6 {
+            for j in 0..i {
+                ks[i][j] = ks[j][i];
+            }
+        }
+        let ml = mu[p] * l[p];
+        let mut kmu = [[0.0f64; 6]; 6];
+        kmu[0][1] = ml * r * (kxf + kxr);
+        kmu[0][2] = -ml * kxf;
+        kmu[0][3] = ml * kxr;
+        kmu[1][0] = -ml * r * (kyf + kyr);
+        kmu[1][4] = -ml * kyf;
+        kmu[1][5] = ml * kyr;
+        let sc = [i_x, i_y, m_f, m_f, m_f, m_f].map(|d| 1.0 / d.sqrt());
         for i in 0..6 {
             for j in 0..6 {
-                h.0[i][j][p] = if live { a[i][j] } else { 0.0 };
+                let v = (ks[i][j] + kmu[i][j]) * sc[i] * sc[j];
+                h.0[i][j][p] = if p < n { v } else { 0.0 };
             }
         }
     }
@@ -243,6 +272,16 @@ pub(crate) mod tests {
             }
             if k % 5 == 2 {
                 p.i_y = Some(0.02);
+            }
+            // Degenerate lanes (the kernel rejects them earlier, but the two builders must
+            // still agree): zero thickness (m = 0, 1/sqrt(0) = inf, 0 * inf = NaN), zero
+            // gamma (q / 0), zero and subnormal stiffness.
+            match k {
+                9 => p.l = 0.0,
+                10 => p.gamma = 0.0,
+                11 => p.k_c = 0.0,
+                12 => p.k_f = 5e-324,
+                _ => {}
             }
             pts.push(p);
         }
