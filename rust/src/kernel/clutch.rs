@@ -21,7 +21,7 @@
 use nalgebra::SMatrix;
 
 use super::eig::batch::SoaBatch;
-use super::params::ClutchParams;
+use super::params::{ClutchParams, NPARAM};
 
 pub type Mat6 = SMatrix<f64, 6, 6>;
 
@@ -103,42 +103,9 @@ pub fn scaled_stiffness(p: &ClutchParams, a: &mut [[f64; 6]; 6]) {
 /// the same bit for bit (tested). Lanes past `ps.len()` stay zero.
 pub fn scaled_stiffness_lanes<const L: usize>(ps: &[ClutchParams], h: &mut SoaBatch<6, L>) {
     assert!(ps.len() <= L, "{} points for {L} lanes", ps.len());
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU has AVX-512F (checked just above).
-            unsafe { lanes_avx512(ps, h) };
-            return;
-        }
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2 (checked just above).
-            unsafe { lanes_avx2(ps, h) };
-            return;
-        }
-    }
-    lanes_core(ps, h);
-}
-
-/// [`lanes_core`] compiled for 512-bit vectors (no FMA is enabled, and Rust never contracts
-/// `a * b + c` by itself, so every value stays bit-identical to the baseline build).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn lanes_avx512<const L: usize>(ps: &[ClutchParams], h: &mut SoaBatch<6, L>) {
-    lanes_core(ps, h);
-}
-
-/// [`lanes_core`] compiled for 256-bit vectors (as [`lanes_avx512`]).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn lanes_avx2<const L: usize>(ps: &[ClutchParams], h: &mut SoaBatch<6, L>) {
-    lanes_core(ps, h);
-}
-
-#[inline(always)]
-fn lanes_core<const L: usize>(ps: &[ClutchParams], h: &mut SoaBatch<6, L>) {
+    let Some(first) = ps.first() else { return };
     // Field by field across lanes; an override is a (present, value) pair. Unused lanes
     // get a harmless point (lane 0's) and are masked out when written.
-    let Some(first) = ps.first() else { return };
     let mut f = [[0.0f64; L]; 12];
     let mut has = [[false; L]; 4];
     for p in 0..L {
@@ -152,12 +119,100 @@ fn lanes_core<const L: usize>(ps: &[ClutchParams], h: &mut SoaBatch<6, L>) {
             f[8 + k][p] = o.unwrap_or(0.0);
         }
     }
+    lanes(&f, &has, ps.len(), h);
+}
+
+/// [`scaled_stiffness_lanes`] for parameter vectors back to back in `ps` (`NPARAM` each, in
+/// `PARAM_NAMES` order, NaN overrides meaning "derived", as
+/// [`ClutchParams::from_array_unchecked`] reads them): the sweeps' builder, which so skips
+/// the `ClutchParams` of every point. Same values bit for bit (tested).
+pub fn scaled_stiffness_lanes_flat<const L: usize>(ps: &[f64], h: &mut SoaBatch<6, L>) {
+    let n = ps.len() / NPARAM;
+    assert!(
+        n <= L && n * NPARAM == ps.len(),
+        "{} values for {L} lanes",
+        ps.len()
+    );
+    if n == 0 {
+        return;
+    }
+    let mut f = [[0.0f64; L]; 12];
+    let mut has = [[false; L]; 4];
+    for p in 0..L {
+        let v = &ps[p.min(n - 1) * NPARAM..][..12];
+        for k in 0..8 {
+            f[k][p] = v[k];
+        }
+        for k in 0..4 {
+            let x = v[8 + k];
+            has[k][p] = !x.is_nan();
+            f[8 + k][p] = if x.is_nan() { 0.0 } else { x };
+        }
+    }
+    lanes(&f, &has, n, h);
+}
+
+/// The build from fields across lanes (`f`: the 8 parameters then the 4 override values,
+/// `has`: which overrides are present), on the widest vectors this CPU has.
+fn lanes<const L: usize>(
+    f: &[[f64; L]; 12],
+    has: &[[bool; L]; 4],
+    n: usize,
+    h: &mut SoaBatch<6, L>,
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F (checked just above).
+            unsafe { lanes_avx512(f, has, n, h) };
+            return;
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked just above).
+            unsafe { lanes_avx2(f, has, n, h) };
+            return;
+        }
+    }
+    lanes_core(f, has, n, h);
+}
+
+/// [`lanes_core`] compiled for 512-bit vectors (no FMA is enabled, and Rust never contracts
+/// `a * b + c` by itself, so every value stays bit-identical to the baseline build).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn lanes_avx512<const L: usize>(
+    f: &[[f64; L]; 12],
+    has: &[[bool; L]; 4],
+    n: usize,
+    h: &mut SoaBatch<6, L>,
+) {
+    lanes_core(f, has, n, h);
+}
+
+/// [`lanes_core`] compiled for 256-bit vectors (as [`lanes_avx512`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn lanes_avx2<const L: usize>(
+    f: &[[f64; L]; 12],
+    has: &[[bool; L]; 4],
+    n: usize,
+    h: &mut SoaBatch<6, L>,
+) {
+    lanes_core(f, has, n, h);
+}
+
+#[inline(always)]
+fn lanes_core<const L: usize>(
+    f: &[[f64; L]; 12],
+    has: &[[bool; L]; 4],
+    n: usize,
+    h: &mut SoaBatch<6, L>,
+) {
     // Each lane below runs exactly the operations of `scaled_stiffness` (via
     // `ClutchParams::derived`, `cushion_split`, `stiffness_parts`, `mass_diagonal`), in the
     // same order, on plain per-lane values (no `Option`, no per-lane matrix), so that the
     // loop over lanes vectorises.
     let [mu, k_f, k_c, gamma, r_i, r_o, l, rho] = [0, 1, 2, 3, 4, 5, 6, 7].map(|k| f[k]);
-    let n = ps.len();
     for p in 0..L {
         let (ro2, ri2) = (r_o[p] * r_o[p], r_i[p] * r_i[p]);
         let t = 2.0 * l[p];
@@ -288,6 +343,9 @@ pub(crate) mod tests {
         for n in [0, 1, 7, L] {
             let mut h = SoaBatch::<6, L>::zeroed();
             scaled_stiffness_lanes(&pts[..n], &mut h);
+            let flat: Vec<f64> = pts[..n].iter().flat_map(|p| p.to_array()).collect();
+            let mut hf = SoaBatch::<6, L>::zeroed();
+            scaled_stiffness_lanes_flat(&flat, &mut hf);
             for lane in 0..L {
                 let mut a = [[0.0; 6]; 6];
                 if lane < n {
@@ -299,6 +357,11 @@ pub(crate) mod tests {
                             h.0[i][j][lane].to_bits(),
                             a[i][j].to_bits(),
                             "n = {n}, lane {lane}, entry ({i}, {j})"
+                        );
+                        assert_eq!(
+                            hf.0[i][j][lane].to_bits(),
+                            a[i][j].to_bits(),
+                            "flat: n = {n}, lane {lane}, entry ({i}, {j})"
                         );
                     }
                 }

@@ -5,7 +5,7 @@
 //! [`super::roots`]. Damped (`alpha` or `beta` nonzero): the 12x12 first-order matrix of
 //! [`super::clutch::first_order_damped`], roots with `Im > 0`.
 
-use super::clutch::{first_order_damped_lane, scaled_stiffness_lanes};
+use super::clutch::{first_order_damped_lane, scaled_stiffness_lanes, scaled_stiffness_lanes_flat};
 use super::eig::batch::{self, Path, SoaBatch};
 use super::eig::NoConvergence;
 use super::params::{ClutchParams, NPARAM};
@@ -57,17 +57,45 @@ fn many_flat<const L: usize>(
     ok: &mut [bool],
 ) {
     let n = ok.len();
+    let flat = ps.len() == n * NPARAM;
     let mut start = 0;
     while start < n {
         let k = L.min(n - start);
+        let (a, b) = (start, start + k);
+        let chunk = if flat {
+            &ps[a * NPARAM..b * NPARAM]
+        } else {
+            &[]
+        };
+        // Undamped points (the common sweep) are built straight from the flat vectors.
+        if flat
+            && chunk
+                .chunks_exact(NPARAM)
+                .all(|v| v[12] == 0.0 && v[13] == 0.0)
+        {
+            let mut h = SoaBatch::<6, L>::zeroed();
+            scaled_stiffness_lanes_flat(chunk, &mut h);
+            undamped_built::<L>(
+                path,
+                &mut h,
+                k,
+                &mut f[a * 6..b * 6],
+                &mut s[a * 6..b * 6],
+                &mut ok[a..b],
+            );
+            start += k;
+            continue;
+        }
         let mut group = [ClutchParams::from_array_unchecked(&[f64::NAN; NPARAM]); L];
         for (i, g) in group.iter_mut().take(k).enumerate() {
             let j = (start + i) * NPARAM;
-            if let Ok(v) = <&[f64; NPARAM]>::try_from(&ps[j..j + NPARAM]) {
+            if let Some(v) = ps
+                .get(j..j + NPARAM)
+                .and_then(|v| <&[f64; NPARAM]>::try_from(v).ok())
+            {
                 *g = ClutchParams::from_array_unchecked(v);
             }
         }
-        let (a, b) = (start, start + k);
         solve_group::<L>(
             path,
             &group[..k],
@@ -76,6 +104,23 @@ fn many_flat<const L: usize>(
             &mut ok[a..b],
         );
         start += k;
+    }
+}
+
+/// Eigenvalues and reported roots of the first `k` lanes of a built undamped batch.
+fn undamped_built<const L: usize>(
+    path: Path,
+    h: &mut SoaBatch<6, L>,
+    k: usize,
+    f: &mut [f64],
+    s: &mut [f64],
+    ok: &mut [bool],
+) {
+    let (mut re, mut im, mut good) = ([[0.0; 6]; L], [[0.0; 6]; L], [false; L]);
+    batch::eigvals_soa_on::<6, L>(path, h, &mut re, &mut im, &mut good);
+    report_undamped_lanes(&re, &im, k, f, s);
+    for i in 0..k {
+        ok[i] = good[i] && all_finite(&f[i * 6..(i + 1) * 6], &s[i * 6..(i + 1) * 6]);
     }
 }
 
@@ -132,12 +177,7 @@ fn solve_group<const L: usize>(
     if group.iter().all(|p| !p.is_damped()) {
         let mut h = SoaBatch::<6, L>::zeroed();
         scaled_stiffness_lanes(group, &mut h);
-        let (mut re, mut im, mut good) = ([[0.0; 6]; L], [[0.0; 6]; L], [false; L]);
-        batch::eigvals_soa_on::<6, L>(path, &mut h, &mut re, &mut im, &mut good);
-        report_undamped_lanes(&re, &im, k, f, s);
-        for i in 0..k {
-            ok[i] = good[i] && all_finite(&f[i * 6..(i + 1) * 6], &s[i * 6..(i + 1) * 6]);
-        }
+        undamped_built::<L>(path, &mut h, k, f, s, ok);
     } else if group.iter().all(|p| p.is_damped()) {
         let mut h = SoaBatch::<12, L>::zeroed();
         for (lane, p) in group.iter().enumerate() {
