@@ -202,26 +202,21 @@ pub fn eigvals_batch_portable<const N: usize, const L: usize>(
 /// sweeps repeat while some lane changed (a lane that did not change is a fixed
 /// point, so further sweeps leave it untouched), at most `MAX_SWEEPS` times.
 #[inline(always)]
-fn balance_soa<const N: usize, const L: usize>(h: &mut Soa<N, L>) {
+fn balance_soa<const N: usize, const L: usize>(h: &mut Soa<N, L>) -> bool {
+    let mut ever = false;
     if N < 2 {
-        return;
+        return ever;
     }
     for _ in 0..MAX_SWEEPS {
         let mut changed = false;
         for i in 0..N {
             let mut c = [0.0f64; L];
             let mut r = [0.0f64; L];
-            let mut ca = [0.0f64; L];
-            let mut ra = [0.0f64; L];
             for j in 0..N {
-                for p in 0..L {
-                    let cj = h[j][i][p].abs();
-                    let rj = h[i][j][p].abs();
-                    ca[p] = ca[p].max(cj);
-                    ra[p] = ra[p].max(rj);
-                    if j != i {
-                        c[p] += cj;
-                        r[p] += rj;
+                if j != i {
+                    for p in 0..L {
+                        c[p] += h[j][i][p].abs();
+                        r[p] += h[i][j][p].abs();
                     }
                 }
             }
@@ -230,14 +225,27 @@ fn balance_soa<const N: usize, const L: usize>(h: &mut Soa<N, L>) {
             let mut f = [1.0f64; L];
             let mut g = [0.0f64; L];
             let mut any = false;
+            let mut moves = false;
             for p in 0..L {
                 live[p] = c[p] > 0.0 && r[p] > 0.0;
                 s[p] = c[p] + r[p];
                 g[p] = r[p] * 0.5;
                 any |= live[p];
+                // Either scaling loop below can start (its first test without the
+                // range guards): else no factor moves and this row is left as it is.
+                moves |= live[p] && (c[p] < g[p] || c[p] * 0.5 >= r[p]);
             }
-            if !any {
+            if !any || !moves {
                 continue;
+            }
+            // The row and column maxima only enter the range guards.
+            let mut ca = [0.0f64; L];
+            let mut ra = [0.0f64; L];
+            for j in 0..N {
+                for p in 0..L {
+                    ca[p] = ca[p].max(h[j][i][p].abs());
+                    ra[p] = ra[p].max(h[i][j][p].abs());
+                }
             }
             loop {
                 let mut go = [false; L];
@@ -310,6 +318,7 @@ fn balance_soa<const N: usize, const L: usize>(h: &mut Soa<N, L>) {
                 continue;
             }
             changed = true;
+            ever = true;
             for j in 0..N {
                 for p in 0..L {
                     h[i][j][p] *= fi[p];
@@ -325,6 +334,7 @@ fn balance_soa<const N: usize, const L: usize>(h: &mut Soa<N, L>) {
             break;
         }
     }
+    ever
 }
 
 /// Householder Hessenberg reduction of all lanes at once (SoA); the arithmetic of
@@ -773,6 +783,7 @@ fn soa_core<const N: usize, const L: usize, const FMA: bool>(
             }
         }
     }
+    let mut prescaled = false;
     for p in 0..L {
         ok[p] = true;
         if !fin[p] {
@@ -783,6 +794,7 @@ fn soa_core<const N: usize, const L: usize, const FMA: bool>(
             im[p] = [0.0; N];
             hi[p] = 0;
         } else if big[p] > f64::MAX / (2 * N) as f64 {
+            prescaled = true;
             let k = (usize::BITS - (4 * N).leading_zeros()) as i32;
             let f = pow2(-k);
             for row in h.iter_mut() {
@@ -807,13 +819,17 @@ fn soa_core<const N: usize, const L: usize, const FMA: bool>(
             }
         }
     }
-    balance_soa(h);
-    // Range scaling per lane (as the scalar path), vectorised over lanes.
-    let mut amax = [0.0f64; L];
-    for row in h.iter() {
-        for x in row.iter() {
-            for p in 0..L {
-                amax[p] = amax[p].max(x[p].abs());
+    let balanced = balance_soa(h);
+    // Range scaling per lane (as the scalar path), vectorised over lanes. When balancing
+    // changed no lane and none was pre-scaled, every lane with QR work (`hi > 0`, the only
+    // ones whose `amax` is read) holds the entries scanned above, so its maximum is `big`.
+    let mut amax = big;
+    if balanced || prescaled {
+        for row in h.iter() {
+            for x in row.iter() {
+                for p in 0..L {
+                    amax[p] = amax[p].max(x[p].abs());
+                }
             }
         }
     }
