@@ -72,6 +72,7 @@ eekrs's threads; the header prints the value in force.
 Run:
     python bench/bench_sweep.py [--n 1000] [--repeat 3] [--scipy-points 20000] [--memory]
     python bench/bench_sweep.py --damped [--beta 1e-5] [--alpha 0] [--n 1000]
+    python bench/bench_sweep.py --scipy-points 0 --repeat 3 --reuse-pairs 31  # reuse A/B
     RAYON_NUM_THREADS=1 python bench/bench_sweep.py          # eekrs on one thread
 
 The last lines are a Markdown table (peer, points, points/s, us/point, eekrs speed-up,
@@ -270,6 +271,33 @@ def alternated(fe, fn, repeat: int) -> tuple[float, float, object, object, str]:
     return float(np.median(te)), float(np.median(tn)), oe, on, spread
 
 
+def reuse_pairs(fe, pairs: int) -> None:
+    """Pairs of eekrs calls back to back: one writing into the previous frame's columns
+    (``eekrs.memory``), one on fresh memory (reuse off, with the reusing call's frame
+    still alive, so that neither takes the other's columns)."""
+    limit = eekrs.reuse_limit()
+    kept = [fe()]
+    tr: list[float] = []
+    tf: list[float] = []
+    for _ in range(pairs):
+        kept.clear()
+        t0 = time.perf_counter()
+        kept.append(fe())
+        tr.append(time.perf_counter() - t0)
+        eekrs.reuse_limit(0)
+        t0 = time.perf_counter()
+        fresh = fe()
+        tf.append(time.perf_counter() - t0)
+        del fresh
+        eekrs.reuse_limit(limit)
+    ratio = np.median(np.array(tf) / np.array(tr))
+    print(
+        f"reuse pairs ({pairs}): reusing median {np.median(tr):.3f} s (min {min(tr):.3f}), "
+        f"fresh median {np.median(tf):.3f} s (min {min(tf):.3f}); paired fresh / reusing "
+        f"median {ratio:.3f}"
+    )
+
+
 def matched_error(le: np.ndarray, lp: np.ndarray, chunk: int = 65536) -> tuple[float, int]:
     """Order-independent comparison of two (m x 6) root sets: the largest distance from a
     root of either set to the nearest root of the other, relative to ``|lambda|`` (the
@@ -385,6 +413,12 @@ def main() -> None:
         help="touch this much memory once before timing (0: don't; see the docstring)",
     )
     ap.add_argument("--damped", action="store_true", help="Rayleigh damping: 12x12 problem")
+    ap.add_argument(
+        "--reuse-pairs",
+        type=int,
+        default=0,
+        help="then time N pairs of eekrs calls, reusing vs fresh memory, alternating",
+    )
     ap.add_argument("--beta", type=float, default=1e-5, help="with --damped [s]")
     ap.add_argument("--alpha", type=float, default=0.0, help="with --damped [1/s]")
     a = ap.parse_args()
@@ -478,6 +512,8 @@ def main() -> None:
         rows.append(("SciPy loop", m, m / t_s, acc_s))
     if a.memory:
         peak_rss_of_sweep(a.n, g.alpha, g.beta)
+    if a.reuse_pairs > 0:
+        reuse_pairs(lambda: eekrs.sweep(g, mu=mu, k_f=k_f), a.reuse_pairs)
     rate_e = npts / t_e
     print()
     print(f"{kind}, grid {a.n} x {a.n}, median of {a.repeat} (NumPy {max(1, a.repeat - 1)}):")

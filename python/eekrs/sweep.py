@@ -204,6 +204,13 @@ def sweep(
     **axes : array_like
         ``name=values`` for each swept parameter (1-D, finite, in range).
 
+    Notes
+    -----
+    The frame's columns are written in place by the kernel and wrapped without copying.
+    When a frame is freed, its large columns are kept for the next sweep of the same shape
+    (up to 512 MiB; see :mod:`eekrs.memory`, :func:`eekrs.release_memory` and
+    ``EEKRS_REUSE_MB``).
+
     Examples
     --------
     >>> import eekrs, numpy as np

@@ -24,6 +24,12 @@ pub const MIN_BYTES: usize = 1 << 20;
 /// Default limit on the bytes a [`Shelf`] keeps: two 10^6-point long frames.
 pub const DEFAULT_LIMIT: usize = 512 << 20;
 
+/// At most this many buffers of one type and length are kept: one frame's columns of a
+/// sweep over up to five axes (a long frame has the axes, `point`, `f_hz` and `sigma` of
+/// one length). More would only pile up when several frames of one shape are freed
+/// together (a streamed sweep's chunks whose frames Python frees late).
+pub const MAX_PER_SHAPE: usize = 8;
+
 /// A column of one of the element types the result frames use.
 #[derive(Debug)]
 pub enum Buffer {
@@ -59,6 +65,12 @@ impl Buffer {
             Buffer::U8(v) => v.shrink_to_fit(),
             Buffer::Bool(v) => v.shrink_to_fit(),
         }
+    }
+
+    /// Whether `other` holds values of the same type and number.
+    fn same_shape(&self, other: &Buffer) -> bool {
+        std::mem::discriminant(self) == std::mem::discriminant(other)
+            && self.bytes() == other.bytes()
     }
 
     /// Overwrite every value with a marker no sweep produces by accident.
@@ -165,6 +177,9 @@ impl Shelf {
         if bytes < MIN_BYTES || bytes > self.limit {
             return;
         }
+        if self.held.iter().filter(|h| h.same_shape(&b)).count() >= MAX_PER_SHAPE {
+            return;
+        }
         self.shrink_to(self.limit - bytes);
         self.bytes += bytes;
         self.held.push_back(b);
@@ -259,6 +274,18 @@ mod tests {
         s.set_limit(0);
         s.give(vec![6u8; 2 * MB]);
         assert_eq!(s.bytes(), 0, "limit 0 keeps nothing");
+    }
+
+    #[test]
+    fn keeps_at_most_max_per_shape_of_one_shape() {
+        let mut s = Shelf::new(256 * MB);
+        for k in 0..MAX_PER_SHAPE + 3 {
+            s.give(vec![k as u8; 2 * MB]);
+        }
+        s.give(vec![0i8; 2 * MB]); // same bytes, other type: kept
+        assert_eq!(s.bytes(), (MAX_PER_SHAPE + 1) * 2 * MB);
+        let newest: Vec<u8> = s.take(2 * MB).expect("held");
+        assert_eq!(newest[0] as usize, MAX_PER_SHAPE - 1, "the surplus was freed");
     }
 
     #[test]
