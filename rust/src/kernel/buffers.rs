@@ -285,7 +285,11 @@ mod tests {
         s.give(vec![0i8; 2 * MB]); // same bytes, other type: kept
         assert_eq!(s.bytes(), (MAX_PER_SHAPE + 1) * 2 * MB);
         let newest: Vec<u8> = s.take(2 * MB).expect("held");
-        assert_eq!(newest[0] as usize, MAX_PER_SHAPE - 1, "the surplus was freed");
+        assert_eq!(
+            newest[0] as usize,
+            MAX_PER_SHAPE - 1,
+            "the surplus was freed"
+        );
     }
 
     #[test]
