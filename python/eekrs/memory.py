@@ -20,7 +20,7 @@ import os
 from . import _eekrs
 from .errors import InvalidParameterError
 
-__all__ = ["release_memory", "reuse_limit"]
+__all__ = ["held_bytes", "release_memory", "reuse_limit"]
 
 ENV_LIMIT = "EEKRS_REUSE_MB"
 

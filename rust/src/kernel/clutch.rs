@@ -211,7 +211,10 @@ fn lanes_core<const L: usize>(
     // Each lane below runs exactly the operations of `scaled_stiffness` (via
     // `ClutchParams::derived`, `cushion_split`, `stiffness_parts`, `mass_diagonal`), in the
     // same order, on plain per-lane values (no `Option`, no per-lane matrix), so that the
-    // loop over lanes vectorises.
+    // loop over lanes vectorises. (Sharing `stiffness_parts`' entries through an inlined
+    // helper on plain values gave the same bits but cost 20 -> 27 ns per point in the
+    // `profh` build, so the entries are written out here; the bitwise test keeps the two
+    // in step.)
     let [mu, k_f, k_c, gamma, r_i, r_o, l, rho] = [0, 1, 2, 3, 4, 5, 6, 7].map(|k| f[k]);
     for p in 0..L {
         let (ro2, ri2) = (r_o[p] * r_o[p], r_i[p] * r_i[p]);

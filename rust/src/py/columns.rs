@@ -3,7 +3,7 @@
 //! Sweeps fill their columns in parallel in memory that the rayon workers page in
 //! ([`zeroed`]), or in a column released by an earlier frame ([`reusable`], see
 //! `kernel::buffers`). [`to_numpy`] moves a column into a NumPy array without copying; the
-//! array's base object is a [`Lease`] that puts the column back on the shelf when the array
+//! array's base object is a [`PyLease`] that puts the column back on the shelf when the array
 //! (and so the Polars frame that wraps it) is freed.
 
 use numpy::ndarray::ArrayView1;
@@ -90,10 +90,10 @@ pub(super) fn reusable<T: Zeroable + Reusable>(py: Python<'_>, n: usize) -> PyRe
 
 /// The owner of a column that NumPy reads and writes in place; dropping it (when the
 /// array is freed) puts the column back on the shelf.
-#[pyclass(module = "eekrs", frozen)]
-pub struct Lease(Option<Buffer>);
+#[pyclass(name = "Lease", module = "eekrs", frozen)]
+pub struct PyLease(Option<Buffer>);
 
-impl Drop for Lease {
+impl Drop for PyLease {
     fn drop(&mut self) {
         if let Some(b) = self.0.take() {
             buffers::shelf().give_buffer(b);
@@ -111,7 +111,7 @@ pub(super) fn to_numpy<T: Reusable + Element>(
         return Ok(v.into_pyarray(py));
     }
     let (ptr, len) = (v.as_ptr(), v.len());
-    let lease = Bound::new(py, Lease(Some(T::into_buffer(v))))?;
+    let lease = Bound::new(py, PyLease(Some(T::into_buffer(v))))?;
     // SAFETY: `ptr` points at `len` initialised values in the heap allocation of the vector
     // now owned by `lease`, which never touches it until it is dropped; moving a `Vec`
     // does not move its allocation. The array holds `lease` as its base object, so the
@@ -150,7 +150,7 @@ pub fn poison_reused_py() {
 }
 
 pub(super) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_class::<Lease>()?;
+    m.add_class::<PyLease>()?;
     m.add_function(wrap_pyfunction!(release_memory_py, m)?)?;
     m.add_function(wrap_pyfunction!(reuse_limit_py, m)?)?;
     m.add_function(wrap_pyfunction!(poison_reused_py, m)?)?;
