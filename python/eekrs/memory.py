@@ -2,7 +2,7 @@
 
 A sweep's frame is large (a 10^6-point long frame holds ~250 MB of columns) and fresh
 memory from the operating system is zero-filled by the kernel on first touch: writing into
-the previous frame's memory instead makes such a sweep 7-9 % faster on a 2-core machine.
+the previous frame's memory instead makes such a sweep 7-10 % faster on a 2-core machine.
 When a frame is freed, eekrs therefore keeps its columns (up to a
 byte limit, oldest freed first) and the next sweep that needs columns of the same type and
 length writes into them: repeated maps of one size and the chunks of a streamed ``out=``

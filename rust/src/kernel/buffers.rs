@@ -4,9 +4,9 @@
 //! `mode`). Memory fresh from the OS costs a page fault and a kernel zero-fill on its first
 //! touch, although a sweep overwrites every value anyway: on this 2-core VM, 5 % of a
 //! 10^6-point sweep's CPU samples (perf: `clear_page_erms`), and reuse makes such a sweep
-//! 7-9 % faster (paired A/B runs), more in a process whose memory the VM has not backed
-//! yet. So a column that its frame has released is kept on a
-//! [`Shelf`] (up to a byte limit) and handed to the next sweep that asks for a column of
+//! 7-10 % faster (paired A/B runs, `bench_sweep.py --reuse-pairs`), more in a process
+//! whose memory the VM has not backed yet. So a column that its frame has released is kept
+//! on a [`Shelf`] (up to a byte limit) and handed to the next sweep that asks for a column of
 //! the same type and length: repeated maps of one size, and the chunks of a streamed
 //! sweep, then write into memory that is already mapped.
 //!
@@ -42,7 +42,7 @@ pub enum Buffer {
 }
 
 impl Buffer {
-    /// Bytes of the values (the allocation holds exactly these: see [`Reusable`]).
+    /// Bytes of the values (after [`Buffer::trim`], what the allocation holds).
     pub fn bytes(&self) -> usize {
         match self {
             Buffer::F64(v) => v.len() * 8,

@@ -57,21 +57,14 @@ fn many_flat<const L: usize>(
     ok: &mut [bool],
 ) {
     let n = ok.len();
-    let flat = ps.len() == n * NPARAM;
     let mut start = 0;
     while start < n {
         let k = L.min(n - start);
         let (a, b) = (start, start + k);
-        let chunk = if flat {
-            &ps[a * NPARAM..b * NPARAM]
-        } else {
-            &[]
-        };
         // Undamped points (the common sweep) are built straight from the flat vectors.
-        if flat
-            && chunk
-                .chunks_exact(NPARAM)
-                .all(|v| v[12] == 0.0 && v[13] == 0.0)
+        if let Some(chunk) = ps
+            .get(a * NPARAM..b * NPARAM)
+            .filter(|c| c.chunks_exact(NPARAM).all(|v| v[12] == 0.0 && v[13] == 0.0))
         {
             let mut h = SoaBatch::<6, L>::zeroed();
             scaled_stiffness_lanes_flat(chunk, &mut h);

@@ -120,11 +120,9 @@ pub(super) fn to_numpy<T: Reusable + Element>(
     Ok(unsafe { PyArray1::borrow_from_array(&view, lease.into_any()) })
 }
 
-/// Give a column that no frame uses back to the shelf.
+/// Give a column that no frame uses back to the shelf (which frees it if it is small).
 pub(super) fn release<T: Reusable>(v: Vec<T>) {
-    if v.len() * std::mem::size_of::<T>() >= MIN_BYTES {
-        buffers::shelf().give(v);
-    }
+    buffers::shelf().give(v);
 }
 
 /// `eekrs.release_memory()`: free the released columns kept for reuse; returns their bytes.

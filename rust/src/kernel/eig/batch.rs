@@ -224,18 +224,16 @@ fn balance_soa<const N: usize, const L: usize>(h: &mut Soa<N, L>) -> bool {
             let mut s = [0.0f64; L];
             let mut f = [1.0f64; L];
             let mut g = [0.0f64; L];
-            let mut any = false;
             let mut moves = false;
             for p in 0..L {
                 live[p] = c[p] > 0.0 && r[p] > 0.0;
                 s[p] = c[p] + r[p];
                 g[p] = r[p] * 0.5;
-                any |= live[p];
                 // Either scaling loop below can start (its first test without the
                 // range guards): else no factor moves and this row is left as it is.
                 moves |= live[p] && (c[p] < g[p] || c[p] * 0.5 >= r[p]);
             }
-            if !any || !moves {
+            if !moves {
                 continue;
             }
             // The row and column maxima only enter the range guards.
