@@ -95,6 +95,8 @@ pub struct SummaryColumns<'b> {
 }
 
 /// Fill `out` from the point-major `f_hz`, `sigma` of `m` roots per point, in parallel.
+/// Six roots per point (the clutch) go through [`summarize_six`], a branch-free form over
+/// [`GROUP`] points at a time that gives the same bits as [`summarize_point`].
 pub fn summarize(m: usize, f_hz: &[f64], sigma: &[f64], out: SummaryColumns<'_>) {
     let step = CHUNK * m.max(1);
     out.sigma_max
@@ -104,19 +106,176 @@ pub fn summarize(m: usize, f_hz: &[f64], sigma: &[f64], out: SummaryColumns<'_>)
         .zip(out.pair_disc.par_chunks_mut(CHUNK))
         .zip(f_hz.par_chunks(step).zip(sigma.par_chunks(step)))
         .for_each(|((((smax, fmax), unst), disc), (f, s))| {
-            for i in 0..smax.len() {
-                let r = summarize_point(&f[i * m..(i + 1) * m], &s[i * m..(i + 1) * m]);
-                smax[i] = r.sigma_max;
-                fmax[i] = r.f_hz_at_max;
-                unst[i] = r.unstable;
-                disc[i] = r.pair_disc;
-            }
+            let cols = SummaryColumns {
+                sigma_max: smax,
+                f_hz_at_max: fmax,
+                unstable: unst,
+                pair_disc: disc,
+            };
+            summarize_chunk(m, f, s, cols);
         });
+}
+
+/// The summary of the `out.sigma_max.len()` points whose roots are `f`, `s` (`m` each,
+/// point-major), on this thread.
+pub fn summarize_chunk(m: usize, f: &[f64], s: &[f64], out: SummaryColumns<'_>) {
+    if m == 6 {
+        summarize_six(f, s, out);
+    } else {
+        summarize_points(m, f, s, out);
+    }
+}
+
+fn summarize_points(m: usize, f: &[f64], s: &[f64], out: SummaryColumns<'_>) {
+    for i in 0..out.sigma_max.len() {
+        let r = summarize_point(&f[i * m..(i + 1) * m], &s[i * m..(i + 1) * m]);
+        out.sigma_max[i] = r.sigma_max;
+        out.f_hz_at_max[i] = r.f_hz_at_max;
+        out.unstable[i] = r.unstable;
+        out.pair_disc[i] = r.pair_disc;
+    }
+}
+
+/// Points per branch-free group of [`summarize_six`] (one 512-bit vector of `f64`).
+pub const GROUP: usize = 8;
+
+/// [`summarize_points`] for six roots per point: the same values bit for bit, computed
+/// across [`GROUP`] points without branches (so the loops vectorise). A point with a root
+/// outside the range of [`abs2`]'s plain formula (NaN roots included) is redone by
+/// [`summarize_point`]; points after the last full group too.
+pub fn summarize_six(f: &[f64], s: &[f64], out: SummaryColumns<'_>) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F (checked just above).
+            unsafe { six_avx512(f, s, out) };
+            return;
+        }
+    }
+    six_core(f, s, out);
+}
+
+/// The same code compiled for 512-bit vectors. Rust never contracts `a * b + c` into an
+/// FMA, so the roundings stay those of the baseline build.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn six_avx512(f: &[f64], s: &[f64], out: SummaryColumns<'_>) {
+    six_core(f, s, out);
+}
+
+#[inline(always)]
+fn six_core(f: &[f64], s: &[f64], out: SummaryColumns<'_>) {
+    const M: usize = 6;
+    let n = out.sigma_max.len();
+    let full = n / GROUP * GROUP;
+    for g in (0..full).step_by(GROUP) {
+        let (fg, sg) = (&f[g * M..(g + GROUP) * M], &s[g * M..(g + GROUP) * M]);
+        let (mut ft, mut st) = ([[0.0f64; GROUP]; M], [[0.0f64; GROUP]; M]);
+        for p in 0..GROUP {
+            for k in 0..M {
+                ft[k][p] = fg[p * M + k];
+                st[k][p] = sg[p * M + k];
+            }
+        }
+        // The first maximum of sigma (index 0 when none exceeds -inf, as the scalar loop).
+        let mut best = [f64::NEG_INFINITY; GROUP];
+        let (mut bs, mut bf) = (st[0], ft[0]);
+        for k in 0..M {
+            for p in 0..GROUP {
+                let take = st[k][p] > best[p];
+                best[p] = if take { st[k][p] } else { best[p] };
+                bs[p] = if take { st[k][p] } else { bs[p] };
+                bf[p] = if take { ft[k][p] } else { bf[p] };
+            }
+        }
+        // max |lambda| over the roots, the plain formula of `abs2` (out of range: `rare`).
+        // One square root: a correctly rounded sqrt is monotone, so the largest sqrt is
+        // the sqrt of the largest square (bit for bit).
+        let mut rare = [false; GROUP];
+        let mut bad = [false; GROUP];
+        let mut sq = [0.0f64; GROUP];
+        for k in 0..M {
+            for p in 0..GROUP {
+                let (a, b) = (TWO_PI * ft[k][p], st[k][p]);
+                let big = a.abs().max(b.abs());
+                rare[p] |= !(1e-150..=1e150).contains(&big);
+                let q = a * a + b * b;
+                bad[p] |= q.is_nan();
+                // = f64::max here: q is never -0.0, and a NaN q makes the point `bad`
+                sq[p] = if q > sq[p] { q } else { sq[p] };
+            }
+        }
+        let mut scale = [0.0f64; GROUP];
+        for p in 0..GROUP {
+            scale[p] = sq[p].sqrt();
+        }
+        let mut unstable = [false; GROUP];
+        for p in 0..GROUP {
+            let (a, b) = (TWO_PI * bf[p], bs[p]);
+            let big = a.abs().max(b.abs());
+            rare[p] |= !(1e-150..=1e150).contains(&big);
+            unstable[p] = bs[p] > STABILITY_RTOL * (a * a + b * b).sqrt();
+        }
+        // nu_k = -(lambda_k / scale)^2 and the smallest Re((nu_i - nu_j)^2).
+        let mut inv = [0.0f64; GROUP];
+        for p in 0..GROUP {
+            inv[p] = 1.0 / scale[p];
+        }
+        let (mut nr, mut ni) = ([[0.0f64; GROUP]; M], [[0.0f64; GROUP]; M]);
+        for k in 0..M {
+            for p in 0..GROUP {
+                let (re, im) = (st[k][p] * inv[p], TWO_PI * ft[k][p] * inv[p]);
+                nr[k][p] = -(re * re - im * im);
+                ni[k][p] = -(2.0 * re * im);
+            }
+        }
+        let mut disc = [f64::INFINITY; GROUP];
+        for i in 0..M {
+            for j in i + 1..M {
+                for p in 0..GROUP {
+                    let (dr, di) = (nr[i][p] - nr[j][p], ni[i][p] - ni[j][p]);
+                    let v = dr * dr - di * di;
+                    bad[p] |= v.is_nan();
+                    // = f64::min here: v (a difference of squares) is never -0.0
+                    disc[p] = if v < disc[p] { v } else { disc[p] };
+                }
+            }
+        }
+        for p in 0..GROUP {
+            let i = g + p;
+            if rare[p] {
+                let r = summarize_point(&fg[p * M..(p + 1) * M], &sg[p * M..(p + 1) * M]);
+                out.sigma_max[i] = r.sigma_max;
+                out.f_hz_at_max[i] = r.f_hz_at_max;
+                out.unstable[i] = r.unstable;
+                out.pair_disc[i] = r.pair_disc;
+            } else {
+                out.sigma_max[i] = bs[p];
+                out.f_hz_at_max[i] = bf[p];
+                out.unstable[i] = unstable[p];
+                out.pair_disc[i] = if bad[p] { f64::NAN } else { disc[p] };
+            }
+        }
+    }
+    summarize_points(
+        M,
+        &f[full * M..],
+        &s[full * M..],
+        SummaryColumns {
+            sigma_max: &mut out.sigma_max[full..],
+            f_hz_at_max: &mut out.f_hz_at_max[full..],
+            unstable: &mut out.unstable[full..],
+            pair_disc: &mut out.pair_disc[full..],
+        },
+    );
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernel::clutch::tests::sample;
+    use crate::kernel::sweep::ClutchModel;
+    use proptest::prelude::*;
 
     #[test]
     fn stable_unstable_and_coalesced() {
@@ -175,5 +334,196 @@ mod tests {
             assert_eq!((a[i], b[i], c[i]), (r.sigma_max, r.f_hz_at_max, r.unstable));
             assert_eq!(d[i].to_bits(), r.pair_disc.to_bits());
         }
+    }
+
+    fn bits(v: &[f64]) -> Vec<u64> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    /// The branch-free six-root form (dispatched, and the baseline build of it) against the
+    /// point-by-point reference, bit for bit.
+    fn check_six(f: &[f64], s: &[f64]) {
+        for form in [summarize_six, six_core] {
+            check_form(form, f, s);
+        }
+    }
+
+    fn check_form(form: fn(&[f64], &[f64], SummaryColumns<'_>), f: &[f64], s: &[f64]) {
+        let n = f.len() / 6;
+        let (mut a, mut b, mut c, mut d) =
+            (vec![0.0; n], vec![0.0; n], vec![false; n], vec![0.0; n]);
+        form(
+            f,
+            s,
+            SummaryColumns {
+                sigma_max: &mut a,
+                f_hz_at_max: &mut b,
+                unstable: &mut c,
+                pair_disc: &mut d,
+            },
+        );
+        for i in 0..n {
+            let r = summarize_point(&f[i * 6..(i + 1) * 6], &s[i * 6..(i + 1) * 6]);
+            let want = [r.sigma_max, r.f_hz_at_max, r.pair_disc];
+            assert_eq!(bits(&[a[i], b[i], d[i]]), bits(&want), "point {i}");
+            assert_eq!(c[i], r.unstable, "point {i}");
+        }
+    }
+
+    /// Value classes that take every branch of the scalar form: ties, zeros, NaN, +-inf,
+    /// and magnitudes outside the plain formula's range.
+    fn adversarial() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            4 => -1e4f64..1e4,
+            1 => Just(0.0),
+            1 => Just(-0.0),
+            1 => Just(1.0),
+            1 => Just(f64::NAN),
+            1 => Just(f64::INFINITY),
+            1 => Just(f64::NEG_INFINITY),
+            1 => Just(1e200),
+            1 => Just(-1e-200),
+            1 => Just(1e-149),
+        ]
+    }
+
+    proptest! {
+        #[test]
+        fn six_root_form_matches_points(
+            v in proptest::collection::vec((adversarial(), adversarial()), 6 * 19)
+        ) {
+            let (f, s): (Vec<f64>, Vec<f64>) = v.into_iter().unzip();
+            // 19 points: two full groups of 8 and a scalar tail of 3
+            check_six(&f, &s);
+        }
+    }
+
+    #[test]
+    fn six_root_form_on_clutch_roots() {
+        // real clutch roots through the flutter boundary, damped and undamped
+        use crate::kernel::sweep::{run_owned, Axis, ClutchModel, Scattered};
+        let base = sample().to_array();
+        let n = 2000;
+        let mu: Vec<f64> = (0..n).map(|i| 0.7 * i as f64 / n as f64).collect();
+        let beta: Vec<f64> = (0..n)
+            .map(|i| if i % 3 == 0 { 1e-5 } else { 0.0 })
+            .collect();
+        let src = Scattered::new(
+            &base,
+            vec![
+                Axis {
+                    slot: 0,
+                    values: &mu,
+                },
+                Axis {
+                    slot: 13,
+                    values: &beta,
+                },
+            ],
+        )
+        .unwrap();
+        let (f, s, ok) = run_owned(&ClutchModel, &src, 0, n).unwrap();
+        assert!(ok.iter().all(|&x| x));
+        check_six(&f, &s);
+    }
+
+    /// `run_summary` (roots summarised chunk by chunk, never stored) equals `run` followed
+    /// by `summarize`, for the clutch (six roots, NaN points included) and a 2-DOF model.
+    #[test]
+    fn run_summary_matches_run_then_summarize() {
+        use crate::kernel::linear::LinearModel;
+        use crate::kernel::sweep::{run_owned, run_summary, Axis, Model, PointSource, Scattered};
+        fn both<M: Model, S: PointSource>(model: &M, src: &S, start: u64, n: usize) {
+            let m = model.n_modes();
+            let (f, s, ok) = run_owned(model, src, start, n).unwrap();
+            let (mut a, mut b, mut c, mut d) =
+                (vec![0.0; n], vec![0.0; n], vec![false; n], vec![0.0; n]);
+            summarize(
+                m,
+                &f,
+                &s,
+                SummaryColumns {
+                    sigma_max: &mut a,
+                    f_hz_at_max: &mut b,
+                    unstable: &mut c,
+                    pair_disc: &mut d,
+                },
+            );
+            let (mut a2, mut b2, mut c2, mut d2) =
+                (vec![1.0; n], vec![1.0; n], vec![true; n], vec![1.0; n]);
+            let mut ok2 = vec![true; n];
+            run_summary(
+                model,
+                src,
+                start,
+                SummaryColumns {
+                    sigma_max: &mut a2,
+                    f_hz_at_max: &mut b2,
+                    unstable: &mut c2,
+                    pair_disc: &mut d2,
+                },
+                &mut ok2,
+            )
+            .unwrap();
+            assert_eq!(ok, ok2);
+            assert_eq!(bits(&a), bits(&a2));
+            assert_eq!(bits(&b), bits(&b2));
+            assert_eq!(c, c2);
+            assert_eq!(bits(&d), bits(&d2));
+        }
+        let base = sample().to_array();
+        let n = 3 * CHUNK + 41;
+        let mu: Vec<f64> = (0..n)
+            .map(|i| {
+                if i % 97 == 5 {
+                    f64::NAN
+                } else {
+                    0.7 * i as f64 / n as f64
+                }
+            })
+            .collect();
+        let axes = vec![Axis {
+            slot: 0,
+            values: &mu,
+        }];
+        let src = Scattered::new(&base, axes.clone()).unwrap();
+        both(&ClutchModel, &src, 0, n);
+        both(&ClutchModel, &src, 7, n - 7);
+        let lm = LinearModel::new(
+            2,
+            vec![1.0, 0.0, 0.0, 1.0],
+            vec![4.0, 0.0, 0.0, 1.0],
+            None,
+            vec![None],
+            vec![Some(vec![0.0, 1.0, -1.0, 0.0])],
+            vec![None],
+        )
+        .unwrap();
+        let src = Scattered::new(
+            &[0.0],
+            vec![Axis {
+                slot: 0,
+                values: &mu,
+            }],
+        )
+        .unwrap();
+        both(&lm, &src, 0, n);
+        // a bad buffer length is an error, not a panic
+        let mut short = vec![0.0; n - 1];
+        let (mut b, mut c, mut d, mut ok) =
+            (vec![0.0; n], vec![false; n], vec![0.0; n], vec![false; n]);
+        let r = run_summary(
+            &lm,
+            &src,
+            0,
+            SummaryColumns {
+                sigma_max: &mut short,
+                f_hz_at_max: &mut b,
+                unstable: &mut c,
+                pair_disc: &mut d,
+            },
+            &mut ok,
+        );
+        assert!(r.is_err());
     }
 }

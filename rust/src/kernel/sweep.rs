@@ -12,6 +12,7 @@ use rayon::prelude::*;
 use super::error::{KernelError, Result};
 use super::params::{ClutchParams, NPARAM, PARAM_NAMES};
 use super::solve::{clutch_roots, clutch_roots_many};
+use super::summary::{summarize_chunk, SummaryColumns};
 
 /// Points per rayon task: large enough to amortise scheduling, small enough to balance.
 pub const CHUNK: usize = 512;
@@ -248,6 +249,45 @@ pub struct Columns<'b> {
     pub converged: &'b mut [bool],
 }
 
+fn check_run<M: Model, S: PointSource>(model: &M, src: &S, start: u64, n: usize) -> Result<()> {
+    if src.base().len() != model.n_params() {
+        return Err(KernelError::Shape(format!(
+            "base has {} parameters, model takes {}",
+            src.base().len(),
+            model.n_params()
+        )));
+    }
+    if start.checked_add(n as u64).is_none_or(|e| e > src.len()) {
+        return Err(KernelError::Shape(format!(
+            "points {start}..{start}+{n} outside 0..{}",
+            src.len()
+        )));
+    }
+    Ok(())
+}
+
+/// Roots of the `ok.len()` points from `first` on (one chunk): NaN roots where the solve
+/// did not converge.
+fn eval_chunk<M: Model, S: PointSource>(
+    model: &M,
+    src: &S,
+    first: u64,
+    f: &mut [f64],
+    s: &mut [f64],
+    ok: &mut [bool],
+) {
+    let (np, m) = (model.n_params(), model.n_modes());
+    let mut ps = Vec::with_capacity(ok.len() * np);
+    src.fill_many(first, ok.len(), &mut ps);
+    model.roots_many(&ps, f, s, ok);
+    for (i, okay) in ok.iter().enumerate() {
+        if !*okay {
+            f[i * m..(i + 1) * m].fill(f64::NAN);
+            s[i * m..(i + 1) * m].fill(f64::NAN);
+        }
+    }
+}
+
 /// Evaluate points `start..start + out.converged.len()` of `src` into `out`, in parallel.
 pub fn run<M: Model, S: PointSource>(
     model: &M,
@@ -257,23 +297,11 @@ pub fn run<M: Model, S: PointSource>(
 ) -> Result<()> {
     let m = model.n_modes();
     let n = out.converged.len();
-    if src.base().len() != model.n_params() {
-        return Err(KernelError::Shape(format!(
-            "base has {} parameters, model takes {}",
-            src.base().len(),
-            model.n_params()
-        )));
-    }
+    check_run(model, src, start, n)?;
     if out.f_hz.len() != n * m || out.sigma.len() != n * m {
         return Err(KernelError::Shape(
             "output buffers do not match the point count".into(),
         ));
-    }
-    if start.checked_add(n as u64).is_none_or(|e| e > src.len()) {
-        return Err(KernelError::Shape(format!(
-            "points {start}..{start}+{n} outside 0..{}",
-            src.len()
-        )));
     }
     out.f_hz
         .par_chunks_mut(CHUNK * m)
@@ -281,17 +309,57 @@ pub fn run<M: Model, S: PointSource>(
         .zip(out.converged.par_chunks_mut(CHUNK))
         .enumerate()
         .for_each(|(c, ((f, s), ok))| {
-            let np = model.n_params();
-            let first = start + (c * CHUNK) as u64;
-            let mut ps = Vec::with_capacity(ok.len() * np);
-            src.fill_many(first, ok.len(), &mut ps);
-            model.roots_many(&ps, f, s, ok);
-            for (i, okay) in ok.iter().enumerate() {
-                if !*okay {
-                    f[i * m..(i + 1) * m].fill(f64::NAN);
-                    s[i * m..(i + 1) * m].fill(f64::NAN);
-                }
-            }
+            eval_chunk(model, src, start + (c * CHUNK) as u64, f, s, ok);
+        });
+    Ok(())
+}
+
+/// [`run`] straight into the one-row-per-point summary of [`super::summary`]: each chunk's
+/// roots are summarised while they are in cache and never stored, so a summary sweep needs
+/// no `n * n_modes` columns. Same values as [`run`] then [`super::summary::summarize`].
+pub fn run_summary<M: Model, S: PointSource>(
+    model: &M,
+    src: &S,
+    start: u64,
+    out: SummaryColumns<'_>,
+    converged: &mut [bool],
+) -> Result<()> {
+    let m = model.n_modes();
+    let n = converged.len();
+    check_run(model, src, start, n)?;
+    let lens = [
+        out.sigma_max.len(),
+        out.f_hz_at_max.len(),
+        out.unstable.len(),
+        out.pair_disc.len(),
+    ];
+    if lens.iter().any(|&l| l != n) {
+        return Err(KernelError::Shape(
+            "summary buffers do not match the point count".into(),
+        ));
+    }
+    out.sigma_max
+        .par_chunks_mut(CHUNK)
+        .zip(out.f_hz_at_max.par_chunks_mut(CHUNK))
+        .zip(out.unstable.par_chunks_mut(CHUNK))
+        .zip(out.pair_disc.par_chunks_mut(CHUNK))
+        .zip(converged.par_chunks_mut(CHUNK))
+        .enumerate()
+        .for_each(|(c, ((((smax, fmax), unst), disc), ok))| {
+            let k = ok.len();
+            let (mut f, mut s) = (vec![0.0; k * m], vec![0.0; k * m]);
+            eval_chunk(model, src, start + (c * CHUNK) as u64, &mut f, &mut s, ok);
+            summarize_chunk(
+                m,
+                &f,
+                &s,
+                SummaryColumns {
+                    sigma_max: smax,
+                    f_hz_at_max: fmax,
+                    unstable: unst,
+                    pair_disc: disc,
+                },
+            );
         });
     Ok(())
 }

@@ -13,10 +13,10 @@ use super::columns::{release, reusable, to_numpy, Zeroable};
 use super::errors::to_pyerr;
 use crate::kernel::buffers::Reusable;
 use crate::kernel::params::{ClutchParams, NPARAM};
-use crate::kernel::summary::{summarize, SummaryColumns};
+use crate::kernel::summary::SummaryColumns;
 use crate::kernel::sweep::{
-    axis_column, repeat_rows, run, Axis, ClutchModel, Columns, Grid, Model, PointSource, Scattered,
-    CHUNK,
+    axis_column, repeat_rows, run, run_summary, Axis, ClutchModel, Columns, Grid, Model,
+    PointSource, Scattered, CHUNK,
 };
 use crate::kernel::KernelError;
 
@@ -57,7 +57,7 @@ pub(super) fn pool() -> PyResult<Arc<ThreadPool>> {
 /// `mode`, `f_hz`, `sigma` (one row per root, axis, point and `converged` values repeated
 /// per root), else the
 /// one-row-per-point summary of [`crate::kernel::summary`] (`sigma_max`, `f_hz_at_max`,
-/// `unstable`, `pair_disc`), computed in parallel here.
+/// `unstable`, `pair_disc`), each chunk summarised as soon as its roots are known.
 pub(super) fn interruptible<'py, Mo: Model, S: PointSource>(
     py: Python<'py>,
     model: &Mo,
@@ -81,6 +81,9 @@ pub(super) fn interruptible<'py, Mo: Model, S: PointSource>(
         ));
     }
     let pool = pool()?;
+    if !long {
+        return summary_dict(py, &pool, model, src, start, n);
+    }
     let mut f = reusable::<f64>(py, n * m)?;
     let mut s = reusable::<f64>(py, n * m)?;
     let mut ok = reusable::<bool>(py, n)?;
@@ -98,9 +101,39 @@ pub(super) fn interruptible<'py, Mo: Model, S: PointSource>(
         done += b;
         py.check_signals()?;
     }
-    let rep = if long { m } else { 1 };
-    let rows = n * rep;
     let out = PyDict::new(py);
+    frame_index(py, &pool, src, start, n, m, &out)?;
+    out.set_item("f_hz", to_numpy(py, f)?)?;
+    out.set_item("sigma", to_numpy(py, s)?)?;
+    // `mode` (Int8 up to 127 modes, else Int16) and `converged` repeated per row,
+    // filled in parallel here rather than by NumPy's serial tile / repeat afterwards.
+    if m <= i8::MAX as usize {
+        let mode = mode_column::<i8>(py, &pool, n, m)?;
+        out.set_item("mode", to_numpy(py, mode)?)?;
+    } else {
+        let mode = mode_column::<i16>(py, &pool, n, m)?;
+        out.set_item("mode", to_numpy(py, mode)?)?;
+    }
+    let mut conv = reusable::<bool>(py, n * m)?;
+    let at = |idx: u64| ok[(idx - start) as usize];
+    py.detach(|| pool.install(|| repeat_rows(&mut conv, m, start, at)));
+    out.set_item("converged", to_numpy(py, conv)?)?;
+    release(ok);
+    Ok(out)
+}
+
+/// The `axis{k}` and `point` columns of points `start..start+n`, each value repeated `rep`
+/// times (one row per root, or 1).
+fn frame_index<S: PointSource>(
+    py: Python<'_>,
+    pool: &ThreadPool,
+    src: &S,
+    start: u64,
+    n: usize,
+    rep: usize,
+    out: &Bound<'_, PyDict>,
+) -> PyResult<()> {
+    let rows = n * rep;
     for k in 0..src.n_axes() {
         let mut col = reusable::<f64>(py, rows)?;
         py.detach(|| pool.install(|| axis_column(src, k, start, rep, &mut col)));
@@ -109,51 +142,48 @@ pub(super) fn interruptible<'py, Mo: Model, S: PointSource>(
     let mut point = reusable::<i64>(py, rows)?;
     py.detach(|| pool.install(|| repeat_rows(&mut point, rep, start, |idx| idx as i64)));
     out.set_item("point", to_numpy(py, point)?)?;
-    if long {
-        out.set_item("f_hz", to_numpy(py, f)?)?;
-        out.set_item("sigma", to_numpy(py, s)?)?;
-        // `mode` (Int8 up to 127 modes, else Int16) and `converged` repeated per row,
-        // filled in parallel here rather than by NumPy's serial tile / repeat afterwards.
-        if m <= i8::MAX as usize {
-            let mode = mode_column::<i8>(py, &pool, n, m)?;
-            out.set_item("mode", to_numpy(py, mode)?)?;
-        } else {
-            let mode = mode_column::<i16>(py, &pool, n, m)?;
-            out.set_item("mode", to_numpy(py, mode)?)?;
-        }
-        let mut conv = reusable::<bool>(py, rows)?;
-        let at = |idx: u64| ok[(idx - start) as usize];
-        py.detach(|| pool.install(|| repeat_rows(&mut conv, m, start, at)));
-        out.set_item("converged", to_numpy(py, conv)?)?;
-        release(ok);
-    } else {
-        let mut smax = reusable::<f64>(py, n)?;
-        let mut fmax = reusable::<f64>(py, n)?;
-        let mut unstable = reusable::<bool>(py, n)?;
-        let mut disc = reusable::<f64>(py, n)?;
-        py.detach(|| {
-            pool.install(|| {
-                summarize(
-                    m,
-                    &f,
-                    &s,
-                    SummaryColumns {
-                        sigma_max: &mut smax,
-                        f_hz_at_max: &mut fmax,
-                        unstable: &mut unstable,
-                        pair_disc: &mut disc,
-                    },
-                )
-            })
-        });
-        release(f);
-        release(s);
-        out.set_item("sigma_max", to_numpy(py, smax)?)?;
-        out.set_item("f_hz_at_max", to_numpy(py, fmax)?)?;
-        out.set_item("unstable", to_numpy(py, unstable)?)?;
-        out.set_item("pair_disc", to_numpy(py, disc)?)?;
-        out.set_item("converged", to_numpy(py, ok)?)?;
+    Ok(())
+}
+
+/// The one-row-per-point columns of [`interruptible`], each chunk's roots summarised as
+/// they are computed ([`run_summary`]): no per-root columns are allocated.
+fn summary_dict<'py, Mo: Model, S: PointSource>(
+    py: Python<'py>,
+    pool: &ThreadPool,
+    model: &Mo,
+    src: &S,
+    start: u64,
+    n: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let mut smax = reusable::<f64>(py, n)?;
+    let mut fmax = reusable::<f64>(py, n)?;
+    let mut unstable = reusable::<bool>(py, n)?;
+    let mut disc = reusable::<f64>(py, n)?;
+    let mut ok = reusable::<bool>(py, n)?;
+    let mut done = 0usize;
+    while done < n {
+        let b = BATCH.min(n - done);
+        let r = done..done + b;
+        let cols = SummaryColumns {
+            sigma_max: &mut smax[r.clone()],
+            f_hz_at_max: &mut fmax[r.clone()],
+            unstable: &mut unstable[r.clone()],
+            pair_disc: &mut disc[r.clone()],
+        };
+        let first = start + done as u64;
+        let conv = &mut ok[r];
+        py.detach(|| pool.install(|| run_summary(model, src, first, cols, conv)))
+            .map_err(|e| to_pyerr(py, e))?;
+        done += b;
+        py.check_signals()?;
     }
+    let out = PyDict::new(py);
+    frame_index(py, pool, src, start, n, 1, &out)?;
+    out.set_item("sigma_max", to_numpy(py, smax)?)?;
+    out.set_item("f_hz_at_max", to_numpy(py, fmax)?)?;
+    out.set_item("unstable", to_numpy(py, unstable)?)?;
+    out.set_item("pair_disc", to_numpy(py, disc)?)?;
+    out.set_item("converged", to_numpy(py, ok)?)?;
     Ok(out)
 }
 
