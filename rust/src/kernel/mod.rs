@@ -8,6 +8,7 @@ pub mod clutch;
 pub mod eig;
 pub mod error;
 pub mod linear;
+pub mod minmax;
 pub mod modes;
 pub mod params;
 pub mod roots;

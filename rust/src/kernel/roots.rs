@@ -17,6 +17,8 @@
 /// of that relative size.
 pub const STABILITY_RTOL: f64 = 1e-8;
 
+use super::minmax::fmax;
+
 const TWO_PI: f64 = 2.0 * std::f64::consts::PI;
 
 /// `|a + ib|`: the plain formula where `a^2 + b^2` can neither overflow nor lose digits to
@@ -141,7 +143,7 @@ fn report_lanes_core<const L: usize>(
         let real = (0..L).all(|p| nu_im[p][m] == 0.0);
         for p in 0..L {
             let (a, b) = (-nu_re[p][m], -nu_im[p][m]);
-            let big = a.abs().max(b.abs());
+            let big = fmax(a.abs(), b.abs());
             rare[p] |= !(1e-150..=1e150).contains(&big) && big != 0.0;
             // csqrt(a, b), branch-free: same operations as `csqrt` in range.
             let r = if real {

@@ -11,6 +11,7 @@
 
 use rayon::prelude::*;
 
+use super::minmax::fmax;
 use super::roots::{abs2, STABILITY_RTOL};
 use super::sweep::CHUNK;
 
@@ -197,7 +198,7 @@ fn six_core(f: &[f64], s: &[f64], out: SummaryColumns<'_>) {
         for k in 0..M {
             for p in 0..GROUP {
                 let (a, b) = (TWO_PI * ft[k][p], st[k][p]);
-                let big = a.abs().max(b.abs());
+                let big = fmax(a.abs(), b.abs());
                 rare[p] |= !(1e-150..=1e150).contains(&big);
                 let q = a * a + b * b;
                 bad[p] |= q.is_nan();
@@ -212,7 +213,7 @@ fn six_core(f: &[f64], s: &[f64], out: SummaryColumns<'_>) {
         let mut unstable = [false; GROUP];
         for p in 0..GROUP {
             let (a, b) = (TWO_PI * bf[p], bs[p]);
-            let big = a.abs().max(b.abs());
+            let big = fmax(a.abs(), b.abs());
             rare[p] |= !(1e-150..=1e150).contains(&big);
             unstable[p] = bs[p] > STABILITY_RTOL * (a * a + b * b).sqrt();
         }

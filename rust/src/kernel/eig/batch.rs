@@ -34,6 +34,7 @@
 use super::hqr::{
     lanv2, pow2, range_factor, BIG, SMALL, SS_HI, SS_LO, SWEEPS_PER_N, ULP, V_HI, V_LO,
 };
+use crate::kernel::minmax::{fmax, fmin};
 
 // Same constants as `super::balance` (LAPACK dgebal safe-range guards).
 const MAX_SWEEPS: usize = super::balance::MAX_SWEEPS;
@@ -241,8 +242,8 @@ fn balance_soa<const N: usize, const L: usize>(h: &mut Soa<N, L>) -> bool {
             let mut ra = [0.0f64; L];
             for j in 0..N {
                 for p in 0..L {
-                    ca[p] = ca[p].max(h[j][i][p].abs());
-                    ra[p] = ra[p].max(h[i][j][p].abs());
+                    ca[p] = fmax(ca[p], h[j][i][p].abs());
+                    ra[p] = fmax(ra[p], h[i][j][p].abs());
                 }
             }
             loop {
@@ -498,13 +499,13 @@ fn at_test<const N: usize, const L: usize>(h: &Soa<N, L>, p: usize, k: usize, sm
     let hkk1 = h[k][k - 1][p].abs();
     let hkk = h[k][k][p].abs();
     let hk1k = h[k - 1][k][p].abs();
-    let ab = hkk1.max(hk1k);
-    let ba = hkk1.min(hk1k);
+    let ab = fmax(hkk1, hk1k);
+    let ba = fmin(hkk1, hk1k);
     let dif = (h[k - 1][k - 1][p] - h[k][k][p]).abs();
-    let aa = hkk.max(dif);
-    let bb = hkk.min(dif);
+    let aa = fmax(hkk, dif);
+    let bb = fmin(hkk, dif);
     let s = aa + ab;
-    ba * (ab / s) <= smlnum.max(ULP * (bb * (aa / s)))
+    ba * (ab / s) <= fmax(smlnum, ULP * (bb * (aa / s)))
 }
 
 /// Bit `k` of lane `p`: subdiagonal `k` is negligible by the scalar `hqr`'s tests (the
@@ -777,7 +778,7 @@ fn soa_core<const N: usize, const L: usize, const FMA: bool>(
             for p in 0..L {
                 let v = x[p].abs();
                 fin[p] &= v <= f64::MAX;
-                big[p] = big[p].max(v);
+                big[p] = fmax(big[p], v);
             }
         }
     }
@@ -826,7 +827,7 @@ fn soa_core<const N: usize, const L: usize, const FMA: bool>(
         for row in h.iter() {
             for x in row.iter() {
                 for p in 0..L {
-                    amax[p] = amax[p].max(x[p].abs());
+                    amax[p] = fmax(amax[p], x[p].abs());
                 }
             }
         }
