@@ -141,9 +141,10 @@ fn summarize_points(m: usize, f: &[f64], s: &[f64], out: SummaryColumns<'_>) {
 pub const GROUP: usize = 8;
 
 /// [`summarize_points`] for six roots per point: the same values bit for bit, computed
-/// across [`GROUP`] points without branches (so the loops vectorise). A point with a root
-/// outside the range of [`abs2`]'s plain formula (NaN roots included) is redone by
-/// [`summarize_point`]; points after the last full group too.
+/// across [`GROUP`] points without branches: AVX-512 intrinsics where the CPU has them,
+/// else [`six_core`]'s plain loops. A point with a root outside the range of [`abs2`]'s
+/// plain formula (NaN roots included) is redone by [`summarize_point`]; points after the
+/// last full group too.
 pub fn summarize_six(f: &[f64], s: &[f64], out: SummaryColumns<'_>) {
     #[cfg(target_arch = "x86_64")]
     {
@@ -156,15 +157,130 @@ pub fn summarize_six(f: &[f64], s: &[f64], out: SummaryColumns<'_>) {
     six_core(f, s, out);
 }
 
-/// The same code compiled for 512-bit vectors. Rust never contracts `a * b + c` into an
-/// FMA, so the roundings stay those of the baseline build.
+/// [`six_core`] in AVX-512 intrinsics: the same operations in the same order on 8 points
+/// per vector (the compiler's own vectorisation of `six_core` scalarised the square roots
+/// and the division). Rare points are redone by [`summarize_point`] as there.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 fn six_avx512(f: &[f64], s: &[f64], out: SummaryColumns<'_>) {
-    six_core(f, s, out);
+    use std::arch::x86_64::*;
+    const M: usize = 6;
+    let n = out.sigma_max.len();
+    let full = n / GROUP * GROUP;
+    assert!(f.len() >= n * M && s.len() >= n * M);
+    let idx = _mm512_set_epi64(42, 36, 30, 24, 18, 12, 6, 0);
+    let two_pi = _mm512_set1_pd(TWO_PI);
+    let (lo, hi) = (_mm512_set1_pd(1e-150), _mm512_set1_pd(1e150));
+    let sign = _mm512_set1_epi64(i64::MIN);
+    let neg = |x: __m512d| _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(x), sign));
+    // IEEE maxNum as `fmax`: a where a > b or b is NaN, else b.
+    let vmax = |a: __m512d, b: __m512d| {
+        let m = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(a, b) | _mm512_cmp_pd_mask::<_CMP_UNORD_Q>(b, b);
+        _mm512_mask_blend_pd(m, b, a)
+    };
+    // Not in 1e-150..=1e150 (NaN included), the range test of `abs2`.
+    let out_of_range = |x: __m512d| {
+        !(_mm512_cmp_pd_mask::<_CMP_GE_OQ>(x, lo) & _mm512_cmp_pd_mask::<_CMP_LE_OQ>(x, hi))
+    };
+    for g in (0..full).step_by(GROUP) {
+        let (fg, sg) = (&f[g * M..(g + GROUP) * M], &s[g * M..(g + GROUP) * M]);
+        // SAFETY: each gather reads g[k + 6 p] for p < 8, k < 6, i.e. g[..48], in bounds.
+        let ft: [__m512d; M] = std::array::from_fn(|k| unsafe {
+            _mm512_i64gather_pd::<8>(idx, fg.as_ptr().add(k).cast())
+        });
+        let st: [__m512d; M] = std::array::from_fn(|k| unsafe {
+            _mm512_i64gather_pd::<8>(idx, sg.as_ptr().add(k).cast())
+        });
+        let mut best = _mm512_set1_pd(f64::NEG_INFINITY);
+        let (mut bs, mut bf) = (st[0], ft[0]);
+        for k in 0..M {
+            let take = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(st[k], best);
+            best = _mm512_mask_blend_pd(take, best, st[k]);
+            bs = _mm512_mask_blend_pd(take, bs, st[k]);
+            bf = _mm512_mask_blend_pd(take, bf, ft[k]);
+        }
+        let mut rare: __mmask8 = 0;
+        let mut bad: __mmask8 = 0;
+        let mut sq = _mm512_setzero_pd();
+        for k in 0..M {
+            let (a, b) = (_mm512_mul_pd(two_pi, ft[k]), st[k]);
+            rare |= out_of_range(vmax(_mm512_abs_pd(a), _mm512_abs_pd(b)));
+            let q = _mm512_add_pd(_mm512_mul_pd(a, a), _mm512_mul_pd(b, b));
+            bad |= _mm512_cmp_pd_mask::<_CMP_UNORD_Q>(q, q);
+            sq = _mm512_mask_blend_pd(_mm512_cmp_pd_mask::<_CMP_GT_OQ>(q, sq), sq, q);
+        }
+        let scale = _mm512_sqrt_pd(sq);
+        let (a, b) = (_mm512_mul_pd(two_pi, bf), bs);
+        rare |= out_of_range(vmax(_mm512_abs_pd(a), _mm512_abs_pd(b)));
+        let lam = _mm512_sqrt_pd(_mm512_add_pd(_mm512_mul_pd(a, a), _mm512_mul_pd(b, b)));
+        let unstable = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(
+            bs,
+            _mm512_mul_pd(_mm512_set1_pd(STABILITY_RTOL), lam),
+        );
+        let inv = _mm512_div_pd(_mm512_set1_pd(1.0), scale);
+        let mut nr = [_mm512_setzero_pd(); M];
+        let mut ni = [_mm512_setzero_pd(); M];
+        for k in 0..M {
+            let re = _mm512_mul_pd(st[k], inv);
+            let im = _mm512_mul_pd(_mm512_mul_pd(two_pi, ft[k]), inv);
+            nr[k] = neg(_mm512_sub_pd(_mm512_mul_pd(re, re), _mm512_mul_pd(im, im)));
+            ni[k] = neg(_mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(2.0), re), im));
+        }
+        let mut disc = _mm512_set1_pd(f64::INFINITY);
+        for i in 0..M {
+            for j in i + 1..M {
+                let (dr, di) = (_mm512_sub_pd(nr[i], nr[j]), _mm512_sub_pd(ni[i], ni[j]));
+                let v = _mm512_sub_pd(_mm512_mul_pd(dr, dr), _mm512_mul_pd(di, di));
+                bad |= _mm512_cmp_pd_mask::<_CMP_UNORD_Q>(v, v);
+                disc = _mm512_mask_blend_pd(_mm512_cmp_pd_mask::<_CMP_LT_OQ>(v, disc), disc, v);
+            }
+        }
+        disc = _mm512_mask_blend_pd(bad, disc, _mm512_set1_pd(f64::NAN));
+        let (mut vs, mut vf, mut vd) = ([0.0f64; GROUP], [0.0f64; GROUP], [0.0f64; GROUP]);
+        // SAFETY: each store writes the 8 values of a local array.
+        unsafe {
+            _mm512_storeu_pd(vs.as_mut_ptr(), bs);
+            _mm512_storeu_pd(vf.as_mut_ptr(), bf);
+            _mm512_storeu_pd(vd.as_mut_ptr(), disc);
+        }
+        for p in 0..GROUP {
+            let i = g + p;
+            if (rare >> p) & 1 != 0 {
+                let r = summarize_point(&fg[p * M..(p + 1) * M], &sg[p * M..(p + 1) * M]);
+                out.sigma_max[i] = r.sigma_max;
+                out.f_hz_at_max[i] = r.f_hz_at_max;
+                out.unstable[i] = r.unstable;
+                out.pair_disc[i] = r.pair_disc;
+            } else {
+                out.sigma_max[i] = vs[p];
+                out.f_hz_at_max[i] = vf[p];
+                out.unstable[i] = (unstable >> p) & 1 != 0;
+                out.pair_disc[i] = vd[p];
+            }
+        }
+    }
+    summarize_points(
+        M,
+        &f[full * M..n * M],
+        &s[full * M..n * M],
+        SummaryColumns {
+            sigma_max: &mut out.sigma_max[full..],
+            f_hz_at_max: &mut out.f_hz_at_max[full..],
+            unstable: &mut out.unstable[full..],
+            pair_disc: &mut out.pair_disc[full..],
+        },
+    );
 }
 
-#[inline(always)]
+fn transpose(g: &[f64], t: &mut [[f64; GROUP]; 6]) {
+    for p in 0..GROUP {
+        for k in 0..6 {
+            t[k][p] = g[p * 6 + k];
+        }
+    }
+}
+
+/// The portable form of [`summarize_six`] (loops over the lanes of a group).
 fn six_core(f: &[f64], s: &[f64], out: SummaryColumns<'_>) {
     const M: usize = 6;
     let n = out.sigma_max.len();
@@ -172,12 +288,8 @@ fn six_core(f: &[f64], s: &[f64], out: SummaryColumns<'_>) {
     for g in (0..full).step_by(GROUP) {
         let (fg, sg) = (&f[g * M..(g + GROUP) * M], &s[g * M..(g + GROUP) * M]);
         let (mut ft, mut st) = ([[0.0f64; GROUP]; M], [[0.0f64; GROUP]; M]);
-        for p in 0..GROUP {
-            for k in 0..M {
-                ft[k][p] = fg[p * M + k];
-                st[k][p] = sg[p * M + k];
-            }
-        }
+        transpose(fg, &mut ft);
+        transpose(sg, &mut st);
         // The first maximum of sigma (index 0 when none exceeds -inf, as the scalar loop).
         let mut best = [f64::NEG_INFINITY; GROUP];
         let (mut bs, mut bf) = (st[0], ft[0]);
