@@ -110,8 +110,10 @@ pub fn report_undamped_lanes<const L: usize>(
     report_lanes_core(nu_re, nu_im, k, f_hz, sigma);
 }
 
-/// The same code compiled for 512-bit vectors (no FMA is enabled, so no contraction can
-/// change a rounding: the result stays bit-identical to the baseline build).
+/// [`report_lanes_core`] in AVX-512 intrinsics, 8 lanes per vector: the same operations
+/// in the same order (so the same bits; no FMA), but the compiler's own vectorisation of
+/// the loop form kept its per-mode `real` test and parts of the sort scalar. Lane counts
+/// that are not a multiple of 8 take the loop form.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 fn report_lanes_avx512<const L: usize>(
@@ -121,7 +123,134 @@ fn report_lanes_avx512<const L: usize>(
     f_hz: &mut [f64],
     sigma: &mut [f64],
 ) {
-    report_lanes_core(nu_re, nu_im, k, f_hz, sigma);
+    use std::arch::x86_64::*;
+    if L % 8 != 0 {
+        report_lanes_core(nu_re, nu_im, k, f_hz, sigma);
+        return;
+    }
+    let k = k.min(L);
+    assert!(f_hz.len() >= 6 * k && sigma.len() >= 6 * k);
+    let idx = _mm512_set_epi64(42, 36, 30, 24, 18, 12, 6, 0);
+    let sign = _mm512_set1_epi64(i64::MIN);
+    let neg = |x: __m512d| _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(x), sign));
+    let zero = _mm512_setzero_pd();
+    let (lo, hi) = (_mm512_set1_pd(1e-150), _mm512_set1_pd(1e150));
+    let (half, two, two_pi) = (
+        _mm512_set1_pd(0.5),
+        _mm512_set1_pd(2.0),
+        _mm512_set1_pd(TWO_PI),
+    );
+    let mut rare = [0u8; L];
+    for v in 0..L / 8 {
+        let live: __mmask8 = if k >= 8 * (v + 1) {
+            0xff
+        } else if k > 8 * v {
+            ((1u16 << (k - 8 * v)) - 1) as u8
+        } else {
+            break;
+        };
+        let mut f = [zero; 6];
+        let mut sg = [zero; 6];
+        let mut out_of_range: __mmask8 = 0;
+        for m in 0..6 {
+            // SAFETY: lanes 8v..8v+8 of mode m sit at offsets 48v + m + 6i, i < 8, of the
+            // L x 6 arrays (in bounds since 8v + 8 <= L).
+            let (nr, ni) = unsafe {
+                (
+                    _mm512_i64gather_pd::<8>(
+                        idx,
+                        nu_re.as_ptr().cast::<f64>().add(48 * v + m).cast(),
+                    ),
+                    _mm512_i64gather_pd::<8>(
+                        idx,
+                        nu_im.as_ptr().cast::<f64>().add(48 * v + m).cast(),
+                    ),
+                )
+            };
+            let (a, b) = (neg(nr), neg(ni));
+            let (aa, ab) = (_mm512_abs_pd(a), _mm512_abs_pd(b));
+            // fmax(|a|, |b|): |a| where |a| > |b| or |b| is NaN
+            let pick_a = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(aa, ab)
+                | _mm512_cmp_pd_mask::<_CMP_UNORD_Q>(ab, ab);
+            let big = _mm512_mask_blend_pd(pick_a, ab, aa);
+            let inr = _mm512_cmp_pd_mask::<_CMP_GE_OQ>(big, lo)
+                & _mm512_cmp_pd_mask::<_CMP_LE_OQ>(big, hi);
+            out_of_range |= !inr & _mm512_cmp_pd_mask::<_CMP_NEQ_UQ>(big, zero);
+            // csqrt(a, b) as `report_lanes_core`; a real nu (b == 0 in every lane) skips
+            // the first square root and the division, which give the same bits there.
+            let real = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(ni, zero) == 0xff;
+            let r = if real {
+                aa
+            } else {
+                _mm512_sqrt_pd(_mm512_add_pd(_mm512_mul_pd(a, a), _mm512_mul_pd(b, b)))
+            };
+            let t = _mm512_sqrt_pd(_mm512_mul_pd(_mm512_add_pd(aa, r), half));
+            let q = if real {
+                b
+            } else {
+                _mm512_div_pd(b, _mm512_mul_pd(two, t))
+            };
+            let pos = _mm512_cmp_pd_mask::<_CMP_GE_OQ>(a, zero);
+            let is0 = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(a, zero)
+                & _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(b, zero);
+            let t_sb = _mm512_castsi512_pd(_mm512_or_si512(
+                _mm512_castpd_si512(t),
+                _mm512_and_si512(_mm512_castpd_si512(b), sign),
+            ));
+            let re = _mm512_mask_blend_pd(pos, _mm512_abs_pd(q), t);
+            let re = _mm512_mask_blend_pd(is0, re, zero);
+            let im = _mm512_mask_blend_pd(pos, t_sb, q);
+            let im = _mm512_mask_blend_pd(is0, im, b);
+            let keep = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(im, zero)
+                | (_mm512_cmp_pd_mask::<_CMP_EQ_OQ>(im, zero)
+                    & _mm512_cmp_pd_mask::<_CMP_GE_OQ>(re, zero));
+            let re = _mm512_mask_blend_pd(keep, neg(re), re);
+            let im = _mm512_mask_blend_pd(keep, neg(im), im);
+            f[m] = _mm512_div_pd(_mm512_add_pd(im, zero), two_pi);
+            sg[m] = _mm512_add_pd(re, zero);
+        }
+        for (i, j) in SORT6 {
+            let swap = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(f[i], f[j])
+                | (_mm512_cmp_pd_mask::<_CMP_EQ_OQ>(f[i], f[j])
+                    & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(sg[i], sg[j]));
+            let (fi, si, fj, sj) = (f[i], sg[i], f[j], sg[j]);
+            f[i] = _mm512_mask_blend_pd(swap, fi, fj);
+            sg[i] = _mm512_mask_blend_pd(swap, si, sj);
+            f[j] = _mm512_mask_blend_pd(swap, fj, fi);
+            sg[j] = _mm512_mask_blend_pd(swap, sj, si);
+        }
+        for m in 0..6 {
+            // SAFETY: the live lanes p < k write f_hz[6p + m], sigma[6p + m], inside the
+            // asserted 6k values.
+            unsafe {
+                _mm512_mask_i64scatter_pd::<8>(
+                    f_hz.as_mut_ptr().add(48 * v + m).cast(),
+                    live,
+                    idx,
+                    f[m],
+                );
+                _mm512_mask_i64scatter_pd::<8>(
+                    sigma.as_mut_ptr().add(48 * v + m).cast(),
+                    live,
+                    idx,
+                    sg[m],
+                );
+            }
+        }
+        for (i, r) in rare[8 * v..8 * v + 8].iter_mut().enumerate() {
+            *r = (out_of_range >> i) & 1;
+        }
+    }
+    for p in 0..k {
+        if rare[p] != 0 {
+            report_undamped(
+                &nu_re[p],
+                &nu_im[p],
+                &mut f_hz[6 * p..6 * p + 6],
+                &mut sigma[6 * p..6 * p + 6],
+            );
+        }
+    }
 }
 
 #[inline(always)]
@@ -353,6 +482,12 @@ mod tests {
     /// pairs, repeated values, zeros, negative (divergent) nu and out-of-range magnitudes.
     #[test]
     fn lanes_report_matches_scalar_bitwise() {
+        // one vector, and four with the live lanes ending inside any of them
+        lanes_report_case::<8>();
+        lanes_report_case::<32>();
+    }
+
+    fn lanes_report_case<const L: usize>() {
         let mut x = 0x9e37_79b9_7f4a_7c15u64;
         let mut rnd = move || {
             x ^= x << 13;
@@ -360,7 +495,6 @@ mod tests {
             x ^= x << 17;
             (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
         };
-        const L: usize = 8;
         for round in 0..500 {
             let (mut re, mut im) = ([[0.0f64; 6]; L], [[0.0f64; 6]; L]);
             for p in 0..L {
@@ -372,7 +506,10 @@ mod tests {
                 let mut m = 0;
                 while m < 6 {
                     let (a, b) = (rnd() * scale, rnd() * scale);
-                    match (round + p + m) % 5 {
+                    match (round + p + m) % 7 {
+                        // purely imaginary nu (a = 0, b != 0), both signs of zero
+                        5 => (re[p][m], im[p][m]) = (0.0, b),
+                        6 => (re[p][m], im[p][m]) = (-0.0, b),
                         0 if m < 5 => {
                             re[p][m] = a;
                             im[p][m] = b;
