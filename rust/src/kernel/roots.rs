@@ -124,7 +124,7 @@ fn report_lanes_avx512<const L: usize>(
     sigma: &mut [f64],
 ) {
     use std::arch::x86_64::*;
-    if L % 8 != 0 {
+    if !L.is_multiple_of(8) {
         report_lanes_core(nu_re, nu_im, k, f_hz, sigma);
         return;
     }
