@@ -85,8 +85,10 @@ def _available_bytes() -> int:
 
 
 def _guard_size(n_points: int, n_cols: int, summary: bool) -> None:
+    # Summary rows hold about as many bytes as long ones (sigma_max, f_hz_at_max, pair_disc,
+    # point, unstable, converged); their roots are summarised chunk by chunk, never stored.
     rows = n_points if summary else n_points * NMODES
-    need = rows * (_ROW_BYTES + 8 * n_cols) + n_points * NMODES * 17
+    need = rows * (_ROW_BYTES + 8 * n_cols) + (0 if summary else n_points)
     avail = _available_bytes()
     if need > avail // 2:
         raise GridTooLargeError(
