@@ -15,7 +15,7 @@ import eekrs
 from eekrs import _eekrs, memory
 
 MU = np.linspace(0.0, 0.6, 400)
-K_F = np.geomspace(1e7, 1e8, 400)  # 160,000 points: every column is over the 1 MiB floor
+K_F = np.geomspace(1e7, 1e8, 400)  # 160,000 points: every column is over the 64 KiB floor
 RNG = np.random.default_rng(7)
 SCATTERED = {"mu": RNG.uniform(0, 0.6, 200_000), "k_f": RNG.uniform(1e7, 1e8, 200_000)}
 
@@ -84,11 +84,12 @@ def test_limit_and_release() -> None:
     df = eekrs.sweep(eekrs.plate_g(), mu=MU, k_f=K_F)
     sizes = [df[c].to_numpy().nbytes for c in df.columns if c != "converged"]
     # Polars packs the bool `converged` column at once, so its buffer (one byte per row)
-    # is kept already; the per-point `ok` buffer is too small.
+    # is kept already, and so is the per-point `ok` buffer it was repeated from.
     sizes.append(df.height)
+    sizes.append(df.height // 6)
     del df
     held = memory.held_bytes()
-    assert held == sum(b for b in sizes if b >= 1 << 20), "every column over 1 MiB is kept"
+    assert held == sum(b for b in sizes if b >= 1 << 16), "every column over 64 KiB is kept"
     assert eekrs.reuse_limit(held // 2) == held // 2
     assert 0 < memory.held_bytes() <= held // 2, "the oldest columns were freed"
     assert eekrs.release_memory() > 0

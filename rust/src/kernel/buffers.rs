@@ -18,8 +18,11 @@
 use std::collections::VecDeque;
 use std::sync::{Mutex, MutexGuard};
 
-/// Buffers smaller than this are freed as usual (their first touch is cheap).
-pub const MIN_BYTES: usize = 1 << 20;
+/// Buffers smaller than this are freed as usual. 64 KiB: glibc serves larger blocks by
+/// `mmap` and unmaps them on free, so even a 10^4-point sweep's columns came back as fresh
+/// pages each call (a summary sweep of 10^4 points took 3.2 ms with a 1 MiB floor, 2.3 ms
+/// with this one).
+pub const MIN_BYTES: usize = 1 << 16;
 
 /// Default limit on the bytes a [`Shelf`] keeps: two 10^6-point long frames.
 pub const DEFAULT_LIMIT: usize = 512 << 20;
@@ -255,7 +258,7 @@ mod tests {
     #[test]
     fn limit_frees_oldest_first_and_skips_small_and_huge() {
         let mut s = Shelf::new(5 * MB);
-        s.give(vec![0u8; MB - 1]); // below MIN_BYTES: freed
+        s.give(vec![0u8; MIN_BYTES - 1]); // below MIN_BYTES: freed
         assert_eq!(s.bytes(), 0);
         s.give(vec![0u8; 6 * MB]); // above the limit: freed
         assert_eq!(s.bytes(), 0);
