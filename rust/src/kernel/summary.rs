@@ -95,6 +95,17 @@ pub struct SummaryColumns<'b> {
     pub pair_disc: &'b mut [f64],
 }
 
+impl SummaryColumns<'_> {
+    /// Row `i` := `r`.
+    #[inline(always)]
+    fn set(&mut self, i: usize, r: PointSummary) {
+        self.sigma_max[i] = r.sigma_max;
+        self.f_hz_at_max[i] = r.f_hz_at_max;
+        self.unstable[i] = r.unstable;
+        self.pair_disc[i] = r.pair_disc;
+    }
+}
+
 /// Fill `out` from the point-major `f_hz`, `sigma` of `m` roots per point, in parallel.
 /// Six roots per point (the clutch) go through [`summarize_six`], a branch-free form over
 /// [`GROUP`] points at a time that gives the same bits as [`summarize_point`].
@@ -127,13 +138,12 @@ pub fn summarize_chunk(m: usize, f: &[f64], s: &[f64], out: SummaryColumns<'_>) 
     }
 }
 
-fn summarize_points(m: usize, f: &[f64], s: &[f64], out: SummaryColumns<'_>) {
+fn summarize_points(m: usize, f: &[f64], s: &[f64], mut out: SummaryColumns<'_>) {
     for i in 0..out.sigma_max.len() {
-        let r = summarize_point(&f[i * m..(i + 1) * m], &s[i * m..(i + 1) * m]);
-        out.sigma_max[i] = r.sigma_max;
-        out.f_hz_at_max[i] = r.f_hz_at_max;
-        out.unstable[i] = r.unstable;
-        out.pair_disc[i] = r.pair_disc;
+        out.set(
+            i,
+            summarize_point(&f[i * m..(i + 1) * m], &s[i * m..(i + 1) * m]),
+        );
     }
 }
 
@@ -162,7 +172,7 @@ pub fn summarize_six(f: &[f64], s: &[f64], out: SummaryColumns<'_>) {
 /// and the division). Rare points are redone by [`summarize_point`] as there.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-fn six_avx512(f: &[f64], s: &[f64], out: SummaryColumns<'_>) {
+fn six_avx512(f: &[f64], s: &[f64], mut out: SummaryColumns<'_>) {
     use std::arch::x86_64::*;
     const M: usize = 6;
     let n = out.sigma_max.len();
@@ -246,16 +256,20 @@ fn six_avx512(f: &[f64], s: &[f64], out: SummaryColumns<'_>) {
         for p in 0..GROUP {
             let i = g + p;
             if (rare >> p) & 1 != 0 {
-                let r = summarize_point(&fg[p * M..(p + 1) * M], &sg[p * M..(p + 1) * M]);
-                out.sigma_max[i] = r.sigma_max;
-                out.f_hz_at_max[i] = r.f_hz_at_max;
-                out.unstable[i] = r.unstable;
-                out.pair_disc[i] = r.pair_disc;
+                out.set(
+                    i,
+                    summarize_point(&fg[p * M..(p + 1) * M], &sg[p * M..(p + 1) * M]),
+                );
             } else {
-                out.sigma_max[i] = vs[p];
-                out.f_hz_at_max[i] = vf[p];
-                out.unstable[i] = (unstable >> p) & 1 != 0;
-                out.pair_disc[i] = vd[p];
+                out.set(
+                    i,
+                    PointSummary {
+                        sigma_max: vs[p],
+                        f_hz_at_max: vf[p],
+                        unstable: (unstable >> p) & 1 != 0,
+                        pair_disc: vd[p],
+                    },
+                );
             }
         }
     }
@@ -281,7 +295,7 @@ fn transpose(g: &[f64], t: &mut [[f64; GROUP]; 6]) {
 }
 
 /// The portable form of [`summarize_six`] (loops over the lanes of a group).
-fn six_core(f: &[f64], s: &[f64], out: SummaryColumns<'_>) {
+fn six_core(f: &[f64], s: &[f64], mut out: SummaryColumns<'_>) {
     const M: usize = 6;
     let n = out.sigma_max.len();
     let full = n / GROUP * GROUP;
@@ -357,16 +371,20 @@ fn six_core(f: &[f64], s: &[f64], out: SummaryColumns<'_>) {
         for p in 0..GROUP {
             let i = g + p;
             if rare[p] {
-                let r = summarize_point(&fg[p * M..(p + 1) * M], &sg[p * M..(p + 1) * M]);
-                out.sigma_max[i] = r.sigma_max;
-                out.f_hz_at_max[i] = r.f_hz_at_max;
-                out.unstable[i] = r.unstable;
-                out.pair_disc[i] = r.pair_disc;
+                out.set(
+                    i,
+                    summarize_point(&fg[p * M..(p + 1) * M], &sg[p * M..(p + 1) * M]),
+                );
             } else {
-                out.sigma_max[i] = bs[p];
-                out.f_hz_at_max[i] = bf[p];
-                out.unstable[i] = unstable[p];
-                out.pair_disc[i] = if bad[p] { f64::NAN } else { disc[p] };
+                out.set(
+                    i,
+                    PointSummary {
+                        sigma_max: bs[p],
+                        f_hz_at_max: bf[p],
+                        unstable: unstable[p],
+                        pair_disc: if bad[p] { f64::NAN } else { disc[p] },
+                    },
+                );
             }
         }
     }
@@ -389,6 +407,21 @@ mod tests {
     use crate::kernel::clutch::tests::sample;
     use crate::kernel::sweep::ClutchModel;
     use proptest::prelude::*;
+
+    type Owned = (Vec<f64>, Vec<f64>, Vec<bool>, Vec<f64>);
+
+    /// The summary columns of `n` points as filled by `fill`.
+    fn owned(n: usize, fill: impl FnOnce(SummaryColumns<'_>)) -> Owned {
+        let (mut a, mut b, mut c, mut d) =
+            (vec![0.0; n], vec![0.0; n], vec![false; n], vec![0.0; n]);
+        fill(SummaryColumns {
+            sigma_max: &mut a,
+            f_hz_at_max: &mut b,
+            unstable: &mut c,
+            pair_disc: &mut d,
+        });
+        (a, b, c, d)
+    }
 
     #[test]
     fn stable_unstable_and_coalesced() {
@@ -429,19 +462,7 @@ mod tests {
         let s: Vec<f64> = (0..n * m)
             .map(|i| ((i * 104729) % 13) as f64 - 6.0)
             .collect();
-        let (mut a, mut b, mut c, mut d) =
-            (vec![0.0; n], vec![0.0; n], vec![false; n], vec![0.0; n]);
-        summarize(
-            m,
-            &f,
-            &s,
-            SummaryColumns {
-                sigma_max: &mut a,
-                f_hz_at_max: &mut b,
-                unstable: &mut c,
-                pair_disc: &mut d,
-            },
-        );
+        let (a, b, c, d) = owned(n, |cols| summarize(m, &f, &s, cols));
         for i in 0..n {
             let r = summarize_point(&f[i * m..(i + 1) * m], &s[i * m..(i + 1) * m]);
             assert_eq!((a[i], b[i], c[i]), (r.sigma_max, r.f_hz_at_max, r.unstable));
@@ -463,18 +484,7 @@ mod tests {
 
     fn check_form(form: fn(&[f64], &[f64], SummaryColumns<'_>), f: &[f64], s: &[f64]) {
         let n = f.len() / 6;
-        let (mut a, mut b, mut c, mut d) =
-            (vec![0.0; n], vec![0.0; n], vec![false; n], vec![0.0; n]);
-        form(
-            f,
-            s,
-            SummaryColumns {
-                sigma_max: &mut a,
-                f_hz_at_max: &mut b,
-                unstable: &mut c,
-                pair_disc: &mut d,
-            },
-        );
+        let (a, b, c, d) = owned(n, |cols| form(f, s, cols));
         for i in 0..n {
             let r = summarize_point(&f[i * 6..(i + 1) * 6], &s[i * 6..(i + 1) * 6]);
             let want = [r.sigma_max, r.f_hz_at_max, r.pair_disc];
@@ -549,35 +559,11 @@ mod tests {
         fn both<M: Model, S: PointSource>(model: &M, src: &S, start: u64, n: usize) {
             let m = model.n_modes();
             let (f, s, ok) = run_owned(model, src, start, n).unwrap();
-            let (mut a, mut b, mut c, mut d) =
-                (vec![0.0; n], vec![0.0; n], vec![false; n], vec![0.0; n]);
-            summarize(
-                m,
-                &f,
-                &s,
-                SummaryColumns {
-                    sigma_max: &mut a,
-                    f_hz_at_max: &mut b,
-                    unstable: &mut c,
-                    pair_disc: &mut d,
-                },
-            );
-            let (mut a2, mut b2, mut c2, mut d2) =
-                (vec![1.0; n], vec![1.0; n], vec![true; n], vec![1.0; n]);
+            let (a, b, c, d) = owned(n, |cols| summarize(m, &f, &s, cols));
             let mut ok2 = vec![true; n];
-            run_summary(
-                model,
-                src,
-                start,
-                SummaryColumns {
-                    sigma_max: &mut a2,
-                    f_hz_at_max: &mut b2,
-                    unstable: &mut c2,
-                    pair_disc: &mut d2,
-                },
-                &mut ok2,
-            )
-            .unwrap();
+            let (a2, b2, c2, d2) = owned(n, |cols| {
+                run_summary(model, src, start, cols, &mut ok2).unwrap()
+            });
             assert_eq!(ok, ok2);
             assert_eq!(bits(&a), bits(&a2));
             assert_eq!(bits(&b), bits(&b2));
