@@ -7,6 +7,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
 use rayon::{ThreadPool, ThreadPoolBuilder};
+use std::ops::Range;
 use std::sync::{Arc, Mutex};
 
 use super::columns::{release, reusable, to_numpy, Zeroable};
@@ -87,20 +88,14 @@ pub(super) fn interruptible<'py, Mo: Model, S: PointSource>(
     let mut f = reusable::<f64>(py, n * m)?;
     let mut s = reusable::<f64>(py, n * m)?;
     let mut ok = reusable::<bool>(py, n)?;
-    let mut done = 0usize;
-    while done < n {
-        let b = BATCH.min(n - done);
+    in_batches(py, &pool, n, |r| {
         let cols = Columns {
-            f_hz: &mut f[done * m..(done + b) * m],
-            sigma: &mut s[done * m..(done + b) * m],
-            converged: &mut ok[done..done + b],
+            f_hz: &mut f[r.start * m..r.end * m],
+            sigma: &mut s[r.start * m..r.end * m],
+            converged: &mut ok[r.clone()],
         };
-        let first = start + done as u64;
-        py.detach(|| pool.install(|| run(model, src, first, cols)))
-            .map_err(|e| to_pyerr(py, e))?;
-        done += b;
-        py.check_signals()?;
-    }
+        run(model, src, start + r.start as u64, cols)
+    })?;
     let out = PyDict::new(py);
     frame_index(py, &pool, src, start, n, m, &out)?;
     out.set_item("f_hz", to_numpy(py, f)?)?;
@@ -120,6 +115,25 @@ pub(super) fn interruptible<'py, Mo: Model, S: PointSource>(
     out.set_item("converged", to_numpy(py, conv)?)?;
     release(ok);
     Ok(out)
+}
+
+/// `batch(r)` for consecutive ranges `r` of [`BATCH`] points covering `0..n`, each on the
+/// pool with the GIL released; Ctrl-C is checked between batches.
+fn in_batches(
+    py: Python<'_>,
+    pool: &ThreadPool,
+    n: usize,
+    mut batch: impl FnMut(Range<usize>) -> Result<(), KernelError> + Send,
+) -> PyResult<()> {
+    let mut done = 0usize;
+    while done < n {
+        let r = done..done + BATCH.min(n - done);
+        done = r.end;
+        py.detach(|| pool.install(|| batch(r)))
+            .map_err(|e| to_pyerr(py, e))?;
+        py.check_signals()?;
+    }
+    Ok(())
 }
 
 /// The `axis{k}` and `point` columns of points `start..start+n`, each value repeated `rep`
@@ -160,23 +174,15 @@ fn summary_dict<'py, Mo: Model, S: PointSource>(
     let mut unstable = reusable::<bool>(py, n)?;
     let mut disc = reusable::<f64>(py, n)?;
     let mut ok = reusable::<bool>(py, n)?;
-    let mut done = 0usize;
-    while done < n {
-        let b = BATCH.min(n - done);
-        let r = done..done + b;
+    in_batches(py, pool, n, |r| {
         let cols = SummaryColumns {
             sigma_max: &mut smax[r.clone()],
             f_hz_at_max: &mut fmax[r.clone()],
             unstable: &mut unstable[r.clone()],
             pair_disc: &mut disc[r.clone()],
         };
-        let first = start + done as u64;
-        let conv = &mut ok[r];
-        py.detach(|| pool.install(|| run_summary(model, src, first, cols, conv)))
-            .map_err(|e| to_pyerr(py, e))?;
-        done += b;
-        py.check_signals()?;
-    }
+        run_summary(model, src, start + r.start as u64, cols, &mut ok[r])
+    })?;
     let out = PyDict::new(py);
     frame_index(py, pool, src, start, n, 1, &out)?;
     out.set_item("sigma_max", to_numpy(py, smax)?)?;
