@@ -67,3 +67,27 @@ def test_errors():
         critical(g, "mu", (-1.0, 1.0))
     with pytest.raises(eekrs.InvalidParameterError):
         critical(g, "mu", (0.3, 0.3))
+
+
+def _sigma_max(clutch: eekrs.Clutch) -> float:
+    return float(eekrs.eigen(clutch)["sigma"].max())
+
+
+@pytest.mark.parametrize(("alpha", "beta"), [(0.0, 1e-11), (1e-4, 0.0), (3.0, 2e-7)])
+def test_damped_root_is_where_sigma_max_crosses_zero(alpha, beta):
+    """Damped, the onset is sigma_max = 0 (Hopf), also when the damping is so small that
+    sigma_max just past it is below the kernel's round-off threshold for "unstable"."""
+    g = eekrs.plate_g().replace(alpha=alpha, beta=beta)
+    x = critical(g, "mu", (0.0, 1.0))
+    assert _sigma_max(g.replace(mu=x * (1 - 1e-7))) < 0 < _sigma_max(g.replace(mu=x * (1 + 1e-7)))
+    lm = eekrs.LinearModel.from_clutch(g)
+    assert lm.critical("mu", (0.0, 1.0)) == pytest.approx(x, rel=1e-8)
+
+
+def test_non_finite_roots_raise():
+    """A model whose roots are not finite along the bracket is an error, not 'stable'."""
+    m = np.eye(2)
+    k = np.array([[1.0, 0.0], [0.0, 2.0]])
+    lm = eekrs.LinearModel(m, k, params={"p": 0.0}, dK={"p": np.array([[1e308, 0.0], [0.0, 0.0]])})
+    with pytest.raises(eekrs.ConvergenceError, match="not finite"):
+        lm.critical("p", (0.0, 10.0))

@@ -20,11 +20,11 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 import polars as pl
-from scipy.optimize import brentq
 
 from . import _eekrs
 from ._columns import columns_frame
-from .errors import ConvergenceError, GridTooLargeError, InvalidParameterError, NoCrossingError
+from ._onset import onset
+from .errors import ConvergenceError, GridTooLargeError, InvalidParameterError
 
 __all__ = ["LinearModel", "critical_of"]
 
@@ -82,13 +82,6 @@ def _axis(name: str, values: Any) -> Array:
     return a
 
 
-def _unstable(lam: np.ndarray) -> bool:
-    if not np.isfinite(lam).all():
-        return False
-    k = int(np.argmax(lam.real))
-    return bool(lam.real[k] > _eekrs.STABILITY_RTOL * abs(lam[k]))
-
-
 def critical_of(
     lam_at: Callable[[float], np.ndarray],
     name: str,
@@ -101,12 +94,13 @@ def critical_of(
 ) -> float:
     """First ``x`` in ``bracket`` where the roots ``lam_at(x)`` turn unstable.
 
-    The algorithm of :func:`eekrs.critical` for any model: a scan for the first unstable
-    sample, then Brent's method on a margin that is smooth through the boundary (undamped:
-    the signed discriminant of the coalescing pair of ``nu = -lambda^2``, or ``min Re(nu)``
-    for a divergence; damped: ``-sigma_max``, its zero bracketed by samples that truly decay
-    and grow even when the growth is below the round-off threshold, as it is for tiny
-    damping), bisection on the flag as the fallback.
+    The algorithm of :func:`eekrs.critical` (one implementation for both,
+    :func:`eekrs._onset.onset`): a scan for the first unstable sample, then Brent's method
+    on a margin that is smooth through the boundary (undamped: the signed discriminant of
+    the coalescing pair of ``nu = -lambda^2``, or ``min Re(nu)`` for a divergence; damped:
+    ``-sigma_max``, its zero bracketed by samples that truly decay and grow even when the
+    growth is below the round-off threshold, as it is for tiny damping), bisection on the
+    flag as the fallback. Non-finite roots raise ConvergenceError.
     """
     try:
         lo, hi = float(bracket[0]), float(bracket[1])
@@ -118,57 +112,11 @@ def critical_of(
         raise InvalidParameterError(f"n_scan = {n_scan!r} must be an int >= 2")
     if log and min(lo, hi) <= 0:
         raise InvalidParameterError(f"log=True needs a positive bracket, got {bracket!r}")
-    xs = np.geomspace(lo, hi, n_scan) if log else np.linspace(lo, hi, n_scan)
-    flags = np.array([_unstable(lam_at(float(x))) for x in xs])
-    if flags[0]:
-        raise NoCrossingError(f"{name} = {lo!r} (start of the bracket) is already unstable")
-    if not flags.any():
-        raise NoCrossingError(
-            f"no instability for {name} in [{min(lo, hi)!r}, {max(lo, hi)!r}] "
-            f"({n_scan} samples); widen the bracket"
-        )
-    j = int(np.argmax(flags))
-    a, b = float(xs[j - 1]), float(xs[j])
-    g: Callable[[float], float]
-    if damped:
-
-        def g(x: float) -> float:
-            return -float(np.max(lam_at(x).real))
-    else:
-        lam_u = lam_at(b)
-        nu_u = -(lam_u**2)
-        k = int(np.argmax(lam_u.real))
-        if abs(lam_u[k].imag) <= _eekrs.STABILITY_RTOL * abs(lam_u[k]):
-            scale = float(np.max(np.abs(nu_u)))
-
-            def g(x: float) -> float:
-                return float(np.min((-(lam_at(x) ** 2)).real)) / scale
-        else:
-            ref, scale = nu_u[k].real, abs(nu_u[k])
-
-            def g(x: float) -> float:
-                nu = -(lam_at(x) ** 2)
-                i, jj = np.argsort(np.abs(nu - ref))[:2]
-                return float(((nu[i] - nu[jj]) ** 2).real) / scale**2
-
-    ga, gb = g(a), g(b)
-    if damped and gb < 0 <= -ga:
-        # tiny damping: the last "stable" sample may grow by less than the round-off
-        # threshold; walk back to a sample that truly decays, so the root is sigma_max = 0
-        for i in range(j - 1, -1, -1):
-            a = float(xs[i])
-            if (ga := g(a)) > 0:
-                b, gb = float(xs[i + 1]), g(float(xs[i + 1]))
-                break
-    if ga > 0 > gb:
-        return float(brentq(g, a, b, xtol=1e-300, rtol=max(rtol, 4 * np.finfo(float).eps)))
-    while abs(b - a) > rtol * max(abs(a), abs(b)):
-        m = 0.5 * (a + b)
-        if _unstable(lam_at(m)):
-            b = m
-        else:
-            a = m
-    return 0.5 * (a + b)
+    with np.errstate(over="ignore", invalid="ignore"):
+        xs = np.geomspace(lo, hi, n_scan) if log else np.linspace(lo, hi, n_scan)
+    if not np.all(np.isfinite(xs)):
+        raise InvalidParameterError(f"bracket = {bracket!r} is too wide to sample")
+    return onset(lam_at, name, xs, damped=damped, rtol=rtol)
 
 
 class LinearModel:
