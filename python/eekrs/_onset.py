@@ -21,9 +21,22 @@ import numpy as np
 from scipy.optimize import brentq
 
 from . import _eekrs
-from .errors import ConvergenceError, NoCrossingError
+from .errors import ConvergenceError, InvalidParameterError, NoCrossingError
 
 Roots = Callable[[float], np.ndarray]
+
+
+def scan_points(lo: float, hi: float, n_scan: int, log: bool, bracket: object) -> np.ndarray:
+    """The ``n_scan`` samples from ``lo`` to ``hi`` (geometric with ``log``), validated."""
+    if not isinstance(n_scan, int) or n_scan < 2:
+        raise InvalidParameterError(f"n_scan = {n_scan!r} must be an int >= 2")
+    if log and min(lo, hi) <= 0:
+        raise InvalidParameterError(f"log=True needs a positive bracket, got {bracket!r}")
+    with np.errstate(over="ignore", invalid="ignore"):
+        xs = np.geomspace(lo, hi, n_scan) if log else np.linspace(lo, hi, n_scan)
+    if not np.all(np.isfinite(xs)):
+        raise InvalidParameterError(f"bracket = {bracket!r} is too wide to sample")
+    return xs
 
 
 def finite_roots(lam_at: Roots) -> Roots:

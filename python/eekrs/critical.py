@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from . import _eekrs
-from ._onset import onset
+from ._onset import onset, scan_points
 from ._validate import PARAM_NAMES, check_name, check_scalar
 from .clutch import Clutch
 from .errors import InvalidParameterError
@@ -80,14 +80,7 @@ def critical(
     check_scalar(name, hi)
     if lo == hi:
         raise InvalidParameterError(f"bracket = {bracket!r} is empty")
-    if not isinstance(n_scan, int) or n_scan < 2:
-        raise InvalidParameterError(f"n_scan = {n_scan!r} must be an int >= 2")
-    if log and min(lo, hi) <= 0:
-        raise InvalidParameterError(f"log=True needs a positive bracket, got {bracket!r}")
-    with np.errstate(over="ignore", invalid="ignore"):
-        xs = np.geomspace(lo, hi, n_scan) if log else np.linspace(lo, hi, n_scan)
-    if not np.all(np.isfinite(xs)):
-        raise InvalidParameterError(f"bracket = {bracket!r} is too wide to sample")
+    xs = scan_points(lo, hi, n_scan, log, bracket)
     # every sample is validated by the Clutch constructor (e.g. r_i < r_o)
     point.replace(**{name: lo})
     point.replace(**{name: hi})

@@ -23,7 +23,7 @@ import polars as pl
 
 from . import _eekrs
 from ._columns import columns_frame
-from ._onset import onset
+from ._onset import onset, scan_points
 from .errors import ConvergenceError, GridTooLargeError, InvalidParameterError
 
 __all__ = ["LinearModel", "critical_of"]
@@ -108,14 +108,7 @@ def critical_of(
         raise InvalidParameterError(f"bracket must be two numbers, got {bracket!r}") from None
     if not (math.isfinite(lo) and math.isfinite(hi)) or lo == hi:
         raise InvalidParameterError(f"bracket = {bracket!r} must be two distinct finite numbers")
-    if not isinstance(n_scan, int) or n_scan < 2:
-        raise InvalidParameterError(f"n_scan = {n_scan!r} must be an int >= 2")
-    if log and min(lo, hi) <= 0:
-        raise InvalidParameterError(f"log=True needs a positive bracket, got {bracket!r}")
-    with np.errstate(over="ignore", invalid="ignore"):
-        xs = np.geomspace(lo, hi, n_scan) if log else np.linspace(lo, hi, n_scan)
-    if not np.all(np.isfinite(xs)):
-        raise InvalidParameterError(f"bracket = {bracket!r} is too wide to sample")
+    xs = scan_points(lo, hi, n_scan, log, bracket)
     return onset(lam_at, name, xs, damped=damped, rtol=rtol)
 
 
