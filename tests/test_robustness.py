@@ -86,3 +86,30 @@ def test_fork_after_sweep_does_not_deadlock():
         raise AssertionError("forked child deadlocked")
     assert p.exitcode == 0
     assert q.get(timeout=5) == expected
+
+
+def _child_threads(q: mp.Queue) -> None:
+    before = eekrs.num_threads()
+    _child_sweep(q)
+    q.put(before)
+
+
+def test_forked_child_keeps_the_thread_count_and_builds_its_own_pool():
+    default = eekrs.num_threads()
+    try:
+        eekrs.num_threads(1)
+        eekrs.sweep(eekrs.plate_g(), mu=np.linspace(0, 0.5, 50))  # the parent's 1-thread pool
+        ctx = mp.get_context("fork")
+        q = ctx.Queue()
+        p = ctx.Process(target=_child_threads, args=(q,))
+        p.start()
+        p.join(timeout=60)
+        if p.is_alive():
+            os.kill(p.pid, signal.SIGKILL)
+            raise AssertionError("forked child deadlocked")
+        assert p.exitcode == 0
+        assert q.get(timeout=5) > 0  # the child's sweep ran
+        assert q.get(timeout=5) == 1
+    finally:
+        eekrs.num_threads(0)
+    assert eekrs.num_threads() == default

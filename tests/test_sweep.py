@@ -166,6 +166,57 @@ def test_results_independent_of_thread_count(tmp_path: Path) -> None:
     np.testing.assert_array_equal(out[1], out[2])  # bit for bit
 
 
+THREADS_SCRIPT = textwrap.dedent(
+    """
+    import os, numpy as np, eekrs
+    assert eekrs.num_threads(3) == 3
+    df = eekrs.sweep(eekrs.plate_g(), summary=True, mu=np.linspace(0, 0.8, 2000))
+    tasks = os.listdir("/proc/self/task")
+    names = [open(f"/proc/self/task/{t}/comm").read().strip() for t in tasks]
+    print(sum(n.startswith("eekrs-") for n in names), int(df["unstable"].sum()))
+    """
+)
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="needs Linux /proc")
+def test_num_threads_sets_the_pool_the_sweep_runs_on() -> None:
+    # a fresh process whose first sweep follows num_threads(3): exactly three workers exist
+    out = subprocess.run(
+        [sys.executable, "-c", THREADS_SCRIPT],
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=120,
+    )
+    workers, unstable = map(int, out.stdout.split())
+    assert workers == 3
+    assert unstable > 0
+
+
+def test_num_threads_switches_without_changing_results(plate_g: eekrs.Clutch) -> None:
+    default = eekrs.num_threads()
+    ax = {"mu": np.linspace(0, 0.8, 300), "k_f": np.geomspace(1e6, 1e9, 30)}
+    try:
+        frames = {}
+        for n in (1, 2, 1, 3):
+            assert eekrs.num_threads(n) == n
+            assert eekrs.num_threads() == n
+            frames.setdefault(n, []).append(eekrs.sweep(plate_g, **ax))
+        for dfs in frames.values():
+            for df in dfs:
+                assert_frame_equal(df, frames[1][0])  # bit for bit, any count
+    finally:
+        assert eekrs.num_threads(0) == default
+
+
+@pytest.mark.parametrize("bad", [-1, 1025, 2.0, True, "2", [2]])
+def test_num_threads_rejects_bad_counts(bad: object) -> None:
+    before = eekrs.num_threads()
+    with pytest.raises(eekrs.InvalidParameterError, match=r"num_threads: n must .* got "):
+        eekrs.num_threads(bad)  # type: ignore[arg-type]
+    assert eekrs.num_threads() == before
+
+
 def test_concurrent_python_threads_match_serial(plate_g: eekrs.Clutch) -> None:
     jobs = [
         {"mu": np.linspace(0, 0.8, 300), "k_f": np.geomspace(1e6, 1e9, 30)},

@@ -33,6 +33,7 @@ from .errors import (
 )
 from .linear import LinearModel
 from .memory import release_memory, reuse_limit
+from .parallel import num_threads
 from .sweep import evaluate, sweep
 
 __all__ = [
@@ -66,6 +67,7 @@ __all__ = [
     "matrices",
     "modes",
     "monte_carlo",
+    "num_threads",
     "plate_g",
     "plate_v",
     "plot",

@@ -27,30 +27,69 @@ use crate::kernel::KernelError;
 /// joins per 10^6 points).
 pub const BATCH: usize = 1 << 17;
 
-/// The thread pool of this process. After `fork` the child inherits the parent's pool
-/// bookkeeping but none of its threads, so a pool built by another pid is abandoned
-/// (never dropped: its threads do not exist here) and a fresh one is built. Thread count:
-/// `RAYON_NUM_THREADS`, else the number of cores.
-pub(super) fn pool() -> PyResult<Arc<ThreadPool>> {
-    static POOL: Mutex<Option<(u32, Arc<ThreadPool>)>> = Mutex::new(None);
+/// Most threads [`set_threads`] accepts: far above any core count this runs on, low enough
+/// that a typo (10^6) is an error rather than a million OS threads.
+pub const MAX_THREADS: usize = 1024;
+
+/// The process's pools, one per thread count asked for, and the count in force (0: the
+/// default, `RAYON_NUM_THREADS` else the number of cores). Pools are kept, so switching
+/// back and forth (`num_threads(1)`, `num_threads(2)`, ...) starts no threads.
+struct Pools {
+    pid: u32,
+    current: usize,
+    by_count: Vec<(usize, Arc<ThreadPool>)>,
+}
+
+static POOLS: Mutex<Option<Pools>> = Mutex::new(None);
+
+/// The process's entry of [`POOLS`]. After `fork` the child inherits the parent's pool
+/// bookkeeping but none of its threads, so pools built by another pid are abandoned (never
+/// dropped: their threads do not exist here) and the count in force is kept.
+fn pools_here(guard: &mut Option<Pools>) -> &mut Pools {
     let pid = std::process::id();
-    let mut guard = POOL.lock().unwrap_or_else(|e| e.into_inner());
-    if let Some((owner, p)) = guard.as_ref() {
-        if *owner == pid {
-            return Ok(Arc::clone(p));
+    if guard.as_ref().is_some_and(|p| p.pid != pid) {
+        if let Some(stale) = guard.take() {
+            let current = stale.current;
+            std::mem::forget(stale.by_count);
+            *guard = Some(Pools {
+                pid,
+                current,
+                by_count: Vec::new(),
+            });
         }
     }
-    if let Some(stale) = guard.take() {
-        std::mem::forget(stale);
+    guard.get_or_insert_with(|| Pools {
+        pid,
+        current: 0,
+        by_count: Vec::new(),
+    })
+}
+
+/// The thread pool sweeps run on: [`set_threads`]'s count, else `RAYON_NUM_THREADS`, else
+/// the number of cores.
+pub(super) fn pool() -> PyResult<Arc<ThreadPool>> {
+    let mut guard = POOLS.lock().unwrap_or_else(|e| e.into_inner());
+    let here = pools_here(&mut guard);
+    let want = here.current;
+    if let Some((_, p)) = here.by_count.iter().find(|(n, _)| *n == want) {
+        return Ok(Arc::clone(p));
     }
     let p = Arc::new(
         ThreadPoolBuilder::new()
+            .num_threads(want)
             .thread_name(|i| format!("eekrs-{i}"))
             .build()
             .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?,
     );
-    *guard = Some((pid, Arc::clone(&p)));
+    here.by_count.push((want, Arc::clone(&p)));
     Ok(p)
+}
+
+/// Make later sweeps run on `n` threads (`None`: back to the default); `n` is checked by
+/// the caller to be at most [`MAX_THREADS`].
+fn set_threads(n: Option<usize>) {
+    let mut guard = POOLS.lock().unwrap_or_else(|e| e.into_inner());
+    pools_here(&mut guard).current = n.unwrap_or(0);
 }
 
 /// Evaluate points `start..start+count` and return the frame's columns as a dict of NumPy
@@ -320,8 +359,18 @@ pub fn evaluate_points_py<'py>(
     )
 }
 
-/// Threads in the sweep pool (`RAYON_NUM_THREADS`, else the core count).
-#[pyfunction(name = "num_threads")]
-pub fn num_threads_py() -> PyResult<usize> {
+/// Threads in the sweep pool; sets the count for later sweeps first when `n` is given
+/// (0: back to the default, `RAYON_NUM_THREADS` else the core count).
+#[pyfunction(name = "num_threads", signature = (n=None))]
+pub fn num_threads_py(n: Option<usize>) -> PyResult<usize> {
+    match n {
+        Some(k) if k > MAX_THREADS => {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "num_threads: n must be between 0 and {MAX_THREADS}, got {k}"
+            )))
+        }
+        Some(k) => set_threads((k > 0).then_some(k)),
+        None => {}
+    }
     Ok(pool()?.current_num_threads())
 }
