@@ -25,6 +25,14 @@ The figure is the wall time of the whole call, frame or parquet file included.
    machine: >= 1.8x), as the ratio of the medians and as the median of the ratios of the
    runs made back to back (``paired``: less exposed to the host's slow drifts).
 
+4. **Thread scaling in one process** (section ``paired``): this process alternates
+   ``eekrs.num_threads(t)`` over ``--threads`` call by call, ``--pair-rounds`` (21) rounds
+   of one in-memory sweep of ``--pair-points`` (3e5) points per count and format, after a
+   warm-up call of each. A round's ratio compares sweeps a fraction of a second apart, so
+   the shared host's drifts of seconds to minutes (the one-thread rate of this VM moves by
+   up to 25 % between minutes) cancel; the table gives the rates, the ratio of the medians
+   and the median and quartiles of the per-round ratios.
+
 ``--max`` caps every size (``--max 1e7`` skips the 1e8 streamed runs); ``--sections`` picks
 sections. The machine is shared: the header prints the load average, quote medians/ratios.
 Child processes get ``OPENBLAS_NUM_THREADS=1`` unless set (eekrs does not use BLAS).
@@ -33,10 +41,12 @@ Run (full: ~10-15 min, ~6 GB of temporary disk at the peak, ~3.5 GB of RAM at 1e
     python bench/bench_scale.py
     python bench/bench_scale.py --max 1e7                 # no 1e8 streamed run
     python bench/bench_scale.py --sections threads --thread-runs 7
+    python bench/bench_scale.py --sections paired --pair-rounds 31
     python bench/bench_scale.py --sections stream --summary --stream-sizes 1e6,1e7,1e8
 Flags: --sizes LIST --stream-sizes LIST --max N --ref N --repeat R --summary
     --stream-format {long,summary,both} --stream-repeat R --tmpdir DIR --threads LIST
-    --thread-points N --thread-runs R --sections LIST   (LIST: comma-separated, 1e6 ok)
+    --thread-points N --thread-runs R --pair-points N --pair-rounds R
+    --sections LIST   (LIST: comma-separated from linearity,stream,threads,paired; 1e6 ok)
 
 Output: progress on stderr, then up to three Markdown tables on stdout, to paste as they
 are. A small run on this 2-core machine while another build ran (load average 3; figures
@@ -296,6 +306,36 @@ def threads(n: int, counts_: list[int], runs: int) -> dict[int, dict[str, list[f
     return out
 
 
+def thread_pairs(n: int, counts_: list[int], rounds: int) -> dict[str, dict[int, list[float]]]:
+    """Wall times of in-memory sweeps of ``n`` points in this process, the thread counts
+    alternated call by call; per format, per count, one time per round."""
+    g, ax = eekrs.plate_g(), axes(n)
+    out: dict[str, dict[int, list[float]]] = {}
+    try:
+        for name, summary in (("long", False), ("summary", True)):
+            for t in counts_:  # warm-up: each count's pool and columns of this size
+                eekrs.num_threads(t)
+                eekrs.sweep(g, summary=summary, **ax)
+            times: dict[int, list[float]] = {t: [] for t in counts_}
+            for _ in range(rounds):
+                for t in counts_:
+                    eekrs.num_threads(t)
+                    t0 = time.perf_counter()
+                    df = eekrs.sweep(g, summary=summary, **ax)
+                    times[t].append(time.perf_counter() - t0)
+                    del df
+            out[name] = times
+            t0_, t1_ = counts_[0], counts_[-1]
+            print(
+                f"  paired {name}: {n / statistics.median(times[t0_]):,.0f} points/s on "
+                f"{t0_}, {n / statistics.median(times[t1_]):,.0f} on {t1_}",
+                file=sys.stderr,
+            )
+    finally:
+        eekrs.num_threads(0)
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(
         description=__doc__.splitlines()[0], formatter_class=argparse.RawDescriptionHelpFormatter
@@ -312,7 +352,9 @@ def main() -> None:
     ap.add_argument("--threads", type=counts, default=counts("1,2"))
     ap.add_argument("--thread-points", type=count, default=count("1e6"))
     ap.add_argument("--thread-runs", type=int, default=5)
-    ap.add_argument("--sections", default="linearity,stream,threads")
+    ap.add_argument("--pair-points", type=count, default=count("3e5"))
+    ap.add_argument("--pair-rounds", type=int, default=21)
+    ap.add_argument("--sections", default="linearity,stream,threads,paired")
     ap.add_argument(
         "--prefault-gb",
         type=float,
@@ -321,7 +363,7 @@ def main() -> None:
     )
     a = ap.parse_args()
     sections = {s.strip() for s in a.sections.split(",") if s.strip()}
-    if unknown := sections - {"linearity", "stream", "threads"}:
+    if unknown := sections - {"linearity", "stream", "threads", "paired"}:
         ap.error(f"unknown sections: {', '.join(sorted(unknown))}")
     sizes = [n for n in a.sizes if n <= a.max]
     stream_sizes = [n for n in a.stream_sizes if n <= a.max]
@@ -355,6 +397,11 @@ def main() -> None:
     thr = (
         threads(a.thread_points, a.threads, a.thread_runs)
         if "threads" in sections and a.thread_points <= a.max
+        else None
+    )
+    pairs = (
+        thread_pairs(a.pair_points, a.threads, a.pair_rounds)
+        if "paired" in sections and a.pair_points <= a.max
         else None
     )
 
@@ -428,6 +475,31 @@ def main() -> None:
             }
             sp = " | ".join(f"{med[t0] / med[t]:.2f}x | {paired[t]:.2f}x" for t in a.threads[1:])
             print(f"| {name} | {rates} | {sp} |")
+        print("(target: >= 1.8x at 2 threads)")
+
+    if pairs is not None:
+        t0 = a.threads[0]
+        print()
+        print(
+            f"### Thread scaling in one process ({a.pair_points:,} points, in memory, "
+            f"eekrs.num_threads alternated call by call, {a.pair_rounds} rounds)"
+        )
+        cols = " | ".join(f"{t} thread{'s' * (t > 1)} points/s" for t in a.threads)
+        ups = " | ".join(
+            f"ratio of medians {t}/{t0} | median of ratios {t}/{t0} | quartiles"
+            for t in a.threads[1:]
+        )
+        print(f"| format | {cols} | {ups} |")
+        print("|---|" + "---:|" * (4 * len(a.threads) - 3))
+        for name, times in pairs.items():
+            med = {t: statistics.median(times[t]) for t in a.threads}
+            rates = " | ".join(f"{a.pair_points / med[t]:,.0f}" for t in a.threads)
+            cells = []
+            for t in a.threads[1:]:
+                r = [x / y for x, y in zip(times[t0], times[t], strict=True)]
+                q1, q2, q3 = np.quantile(r, [0.25, 0.5, 0.75])
+                cells.append(f"{med[t0] / med[t]:.2f}x | {q2:.2f}x | {q1:.2f}-{q3:.2f}")
+            print(f"| {name} | {rates} | {' | '.join(cells)} |")
         print("(target: >= 1.8x at 2 threads)")
 
 
