@@ -9,6 +9,7 @@ import subprocess
 import sys
 import textwrap
 import time
+from collections.abc import Callable
 
 import numpy as np
 import polars as pl
@@ -66,6 +67,20 @@ def _child_sweep(q: mp.Queue) -> None:
     q.put(int(df["unstable"].sum()))
 
 
+def _in_forked_child(target: Callable[[mp.Queue], None]) -> mp.Queue:
+    """Run ``target(queue)`` in a forked child that must exit cleanly within 60 s."""
+    ctx = mp.get_context("fork")
+    q = ctx.Queue()
+    p = ctx.Process(target=target, args=(q,))
+    p.start()
+    p.join(timeout=60)
+    if p.is_alive():
+        os.kill(p.pid, signal.SIGKILL)
+        raise AssertionError("forked child deadlocked")
+    assert p.exitcode == 0
+    return q
+
+
 def test_fork_after_sweep_does_not_deadlock():
     # rayon's pool exists in the parent once a sweep has run
     expected = int(
@@ -76,16 +91,7 @@ def test_fork_after_sweep_does_not_deadlock():
             k_f=np.geomspace(1e7, 1e8, 100),
         )["unstable"].sum()
     )
-    ctx = mp.get_context("fork")
-    q = ctx.Queue()
-    p = ctx.Process(target=_child_sweep, args=(q,))
-    p.start()
-    p.join(timeout=60)
-    if p.is_alive():
-        os.kill(p.pid, signal.SIGKILL)
-        raise AssertionError("forked child deadlocked")
-    assert p.exitcode == 0
-    assert q.get(timeout=5) == expected
+    assert _in_forked_child(_child_sweep).get(timeout=5) == expected
 
 
 def _child_threads(q: mp.Queue) -> None:
@@ -99,15 +105,7 @@ def test_forked_child_keeps_the_thread_count_and_builds_its_own_pool():
     try:
         eekrs.num_threads(1)
         eekrs.sweep(eekrs.plate_g(), mu=np.linspace(0, 0.5, 50))  # the parent's 1-thread pool
-        ctx = mp.get_context("fork")
-        q = ctx.Queue()
-        p = ctx.Process(target=_child_threads, args=(q,))
-        p.start()
-        p.join(timeout=60)
-        if p.is_alive():
-            os.kill(p.pid, signal.SIGKILL)
-            raise AssertionError("forked child deadlocked")
-        assert p.exitcode == 0
+        q = _in_forked_child(_child_threads)
         assert q.get(timeout=5) > 0  # the child's sweep ran
         assert q.get(timeout=5) == 1
     finally:

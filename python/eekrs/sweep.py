@@ -1,8 +1,9 @@
 """Parameter sweeps: cartesian grids (:func:`sweep`) and scattered points (:func:`evaluate`).
 
 The Rust kernel evaluates points in parallel (rayon; :func:`eekrs.num_threads` or
-``RAYON_NUM_THREADS`` sets the thread count, results do not depend on it) with the GIL released, in batches between which Ctrl-C
-is honoured. Results come back as NumPy columns that Polars wraps without copying.
+``RAYON_NUM_THREADS`` sets the thread count, results do not depend on it) with the GIL
+released, in batches between which Ctrl-C is honoured. Results come back as NumPy columns
+that Polars wraps without copying.
 
 Long format: one row per (point, mode): the varying parameters (Float64, in call order),
 ``point`` (flat index; for grids row-major, last axis fastest), ``mode`` (0-5, ascending

@@ -25,6 +25,7 @@ use eekrs::kernel::eig::batch::{eigvals_batch_on, Path};
 use eekrs::kernel::eig::hqr;
 use eekrs::kernel::params::ClutchParams;
 use eekrs::kernel::solve::clutch_roots_on;
+use eekrs_kernel_bench::plate_g;
 use std::hint::black_box;
 use std::sync::Once;
 use std::time::Duration;
@@ -40,26 +41,6 @@ const PATHS: [(Path, &str); 3] = [
     (Path::Avx2, "avx2"),
     (Path::Avx512, "avx512"),
 ];
-
-/// Plate G of the paper (undamped).
-fn plate_g() -> ClutchParams {
-    ClutchParams {
-        mu: 0.35,
-        k_f: 33.1e6,
-        k_c: 27.7e6,
-        gamma: 0.9,
-        r_i: 0.0733,
-        r_o: 0.1295,
-        l: 0.00585,
-        rho: 7300.0,
-        i_x: None,
-        i_y: None,
-        m_f: None,
-        r: None,
-        alpha: 0.0,
-        beta: 0.0,
-    }
-}
 
 /// Plate G on the grid mu in [0, 0.6] (linear) x k_f in [1e7, 1e8] (geometric).
 fn clutch_grid(beta: f64) -> Vec<ClutchParams> {
