@@ -8,7 +8,7 @@ use pyo3::types::PyDict;
 use rayon::prelude::*;
 use rayon::{ThreadPool, ThreadPoolBuilder};
 use std::ops::Range;
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, MutexGuard};
 
 use super::columns::{release, reusable, to_numpy, Zeroable};
 use super::errors::to_pyerr;
@@ -27,7 +27,7 @@ use crate::kernel::KernelError;
 /// joins per 10^6 points).
 pub const BATCH: usize = 1 << 17;
 
-/// Most threads [`set_threads`] accepts: far above any core count this runs on, low enough
+/// Most threads `eekrs.num_threads` accepts: far above any core count this runs on, low enough
 /// that a typo (10^6) is an error rather than a million OS threads.
 pub const MAX_THREADS: usize = 1024;
 
@@ -40,36 +40,30 @@ struct Pools {
     by_count: Vec<(usize, Arc<ThreadPool>)>,
 }
 
-static POOLS: Mutex<Option<Pools>> = Mutex::new(None);
+/// Starts with pid 0, which no process here has, so the first use takes it over.
+static POOLS: Mutex<Pools> = Mutex::new(Pools {
+    pid: 0,
+    current: 0,
+    by_count: Vec::new(),
+});
 
-/// The process's entry of [`POOLS`]. After `fork` the child inherits the parent's pool
-/// bookkeeping but none of its threads, so pools built by another pid are abandoned (never
-/// dropped: their threads do not exist here) and the count in force is kept.
-fn pools_here(guard: &mut Option<Pools>) -> &mut Pools {
+/// The process's [`POOLS`]. After `fork` the child inherits the parent's pool bookkeeping
+/// but none of its threads, so pools built by another pid are abandoned (never dropped:
+/// their threads do not exist here) and the count in force is kept.
+fn pools_here() -> MutexGuard<'static, Pools> {
+    let mut here = POOLS.lock().unwrap_or_else(|e| e.into_inner());
     let pid = std::process::id();
-    if guard.as_ref().is_some_and(|p| p.pid != pid) {
-        if let Some(stale) = guard.take() {
-            let current = stale.current;
-            std::mem::forget(stale.by_count);
-            *guard = Some(Pools {
-                pid,
-                current,
-                by_count: Vec::new(),
-            });
-        }
+    if here.pid != pid {
+        std::mem::forget(std::mem::take(&mut here.by_count));
+        here.pid = pid;
     }
-    guard.get_or_insert_with(|| Pools {
-        pid,
-        current: 0,
-        by_count: Vec::new(),
-    })
+    here
 }
 
 /// The thread pool sweeps run on: [`set_threads`]'s count, else `RAYON_NUM_THREADS`, else
 /// the number of cores.
 pub(super) fn pool() -> PyResult<Arc<ThreadPool>> {
-    let mut guard = POOLS.lock().unwrap_or_else(|e| e.into_inner());
-    let here = pools_here(&mut guard);
+    let mut here = pools_here();
     let want = here.current;
     if let Some((_, p)) = here.by_count.iter().find(|(n, _)| *n == want) {
         return Ok(Arc::clone(p));
@@ -85,11 +79,10 @@ pub(super) fn pool() -> PyResult<Arc<ThreadPool>> {
     Ok(p)
 }
 
-/// Make later sweeps run on `n` threads (`None`: back to the default); `n` is checked by
-/// the caller to be at most [`MAX_THREADS`].
-fn set_threads(n: Option<usize>) {
-    let mut guard = POOLS.lock().unwrap_or_else(|e| e.into_inner());
-    pools_here(&mut guard).current = n.unwrap_or(0);
+/// Make later sweeps run on `n` threads (0: back to the default); `n` is checked by the
+/// caller to be at most [`MAX_THREADS`].
+fn set_threads(n: usize) {
+    pools_here().current = n;
 }
 
 /// Evaluate points `start..start+count` and return the frame's columns as a dict of NumPy
@@ -369,7 +362,7 @@ pub fn num_threads_py(n: Option<usize>) -> PyResult<usize> {
                 "num_threads: n must be between 0 and {MAX_THREADS}, got {k}"
             )))
         }
-        Some(k) => set_threads((k > 0).then_some(k)),
+        Some(k) => set_threads(k),
         None => {}
     }
     Ok(pool()?.current_num_threads())
