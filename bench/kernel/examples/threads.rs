@@ -17,8 +17,11 @@
 //! Environment: `EEKRS_EXAMPLE_PATH` = `avx2` | `avx512` | `portable` pins the solver path
 //! (`clutch_roots_on`) of every sweep here; `EEKRS_EXAMPLE_PIN2` pins the two-thread pool
 //! of `cores` one thread per CPU; `EEKRS_EXAMPLE_CHAINS=64` makes the loop port-bound (64
-//! chains) instead of latency-bound (8); `EEKRS_EXAMPLE_TRACE` prints every call's rate in
-//! `rayon` and `split`.
+//! chains) instead of latency-bound (8); `EEKRS_EXAMPLE_LOOP` = `zmm` | `ymm` replaces that
+//! loop by 16 chains of packed FMAs (AVX-512 or AVX2: port-bound, the solver's instruction
+//! class), `l1` | `l2` | `l3` by sums over a 16 KB / 256 KB / 8 MB array per task (bound by
+//! loads from that cache level); `EEKRS_EXAMPLE_TRACE` prints every call's rate in `rayon`
+//! and `split`.
 
 use eekrs::kernel::eig::batch::Path;
 use eekrs::kernel::params::{ClutchParams, NPARAM};
@@ -224,14 +227,85 @@ fn spin(tasks: usize, iters: usize) -> f64 {
     // 8 chains: latency-bound, half the FP ports busy; 64 (EEKRS_EXAMPLE_CHAINS=64, the
     // same flops over 8x fewer iterations): port-bound, like the eigen solver
     let wide = std::env::var("EEKRS_EXAMPLE_CHAINS").is_ok_and(|v| v == "64");
+    let simd = std::env::var("EEKRS_EXAMPLE_LOOP").unwrap_or_default();
     (0..tasks)
         .into_par_iter()
-        .map(|t| {
-            if wide {
-                chains::<64>(t, iters / 8)
-            } else {
-                chains::<8>(t, iters)
+        .map(|t| match simd.as_str() {
+            "zmm" | "ymm" => fma_chains(t, iters, simd == "zmm"),
+            "l1" => sum_passes(t, 2 << 10, iters * 16),
+            "l2" => sum_passes(t, 32 << 10, iters * 16),
+            "l3" => sum_passes(t, 1 << 20, iters * 16),
+            _ if wide => chains::<64>(t, iters / 8),
+            _ => chains::<8>(t, iters),
+        })
+        .sum()
+}
+
+/// Repeated sums over an array of `len` values of this task's (16 KB, 256 KB or 8 MB: in L1,
+/// in L2, past L2), `elems` values in all: work bound by loads from one cache level.
+fn sum_passes(t: usize, len: usize, elems: usize) -> f64 {
+    let v: Vec<f64> = (0..len).map(|i| (i + t) as f64 * 1e-9).collect();
+    let mut acc = [0.0f64; 16];
+    for _ in 0..elems / len {
+        for c in std::hint::black_box(&v).chunks_exact(16) {
+            for (a, x) in acc.iter_mut().zip(c) {
+                *a += x;
             }
+        }
+    }
+    acc.iter().sum()
+}
+
+/// 16 independent chains of packed fused multiply-adds, in zmm (AVX-512) or ymm (AVX2)
+/// registers: twice the chains two FMA ports of latency 4 need, so port-bound, with the
+/// instruction mix (and, on Skylake-SP, the frequency licence) of the eigen solver.
+fn fma_chains(t: usize, iters: usize, zmm: bool) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if zmm && is_x86_feature_detected!("avx512f") {
+            // SAFETY: avx512f was detected at run time.
+            return unsafe { fma_zmm(t, iters) };
+        }
+        if !zmm && is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma") {
+            // SAFETY: avx2 and fma were detected at run time.
+            return unsafe { fma_ymm(t, iters) };
+        }
+    }
+    panic!("EEKRS_EXAMPLE_LOOP: this CPU lacks the instructions asked for");
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn fma_zmm(t: usize, iters: usize) -> f64 {
+    use std::arch::x86_64::*;
+    let m = _mm512_set1_pd(std::hint::black_box(0.999_999_9));
+    let c = _mm512_set1_pd(std::hint::black_box(1e-7));
+    let mut acc = [_mm512_set1_pd(1.0 + t as f64 * 1e-9); 16];
+    for _ in 0..iters {
+        for a in &mut acc {
+            *a = _mm512_fmadd_pd(*a, m, c);
+        }
+    }
+    acc.iter().map(|&a| _mm512_reduce_add_pd(a)).sum()
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn fma_ymm(t: usize, iters: usize) -> f64 {
+    use std::arch::x86_64::*;
+    let m = _mm256_set1_pd(std::hint::black_box(0.999_999_9));
+    let c = _mm256_set1_pd(std::hint::black_box(1e-7));
+    let mut acc = [_mm256_set1_pd(1.0 + t as f64 * 1e-9); 16];
+    for _ in 0..iters {
+        for a in &mut acc {
+            *a = _mm256_fmadd_pd(*a, m, c);
+        }
+    }
+    let mut lanes = [0.0; 4];
+    acc.iter()
+        .map(|&a| {
+            _mm256_storeu_pd(lanes.as_mut_ptr(), a);
+            lanes.iter().sum::<f64>()
         })
         .sum()
 }
@@ -407,12 +481,15 @@ fn main() {
                 |b: usize, r: usize| (1.0 / t[b + 2][r]) / (1.0 / t[b][r] + 1.0 / t[b + 1][r]);
             let asym: Vec<f64> = (0..repeat).map(|r| t[3][r] / t[4][r]).collect();
             println!(
-                "cores rounds={repeat}: spin 2T/(cpu0+cpu1) {:.3}, sweep 2T/(cpu0+cpu1) {:.3}; sweep cpu1/cpu0 rate {:.2} (range {:.2}-{:.2})",
+                "cores rounds={repeat}: spin 2T/(cpu0+cpu1) {:.3}, sweep 2T/(cpu0+cpu1) {:.3}; sweep cpu1/cpu0 rate {:.2} (range {:.2}-{:.2}); sweep cpu0 {:.0}k cpu1 {:.0}k 2T {:.0}k points/s",
                 median_of(repeat, |r| eff(0, r)),
                 median_of(repeat, |r| eff(3, r)),
                 median(asym.clone()),
                 asym.iter().copied().fold(f64::INFINITY, f64::min),
                 asym.iter().copied().fold(0.0, f64::max),
+                rate(median(t[3].clone())),
+                rate(median(t[4].clone())),
+                rate(median(t[5].clone())),
             );
         }
         other => panic!("mode {other}: rayon, split, pair, ceiling or cores"),
