@@ -193,6 +193,44 @@ def test_num_threads_sets_the_pool_the_sweep_runs_on() -> None:
     assert unstable > 0
 
 
+SHARED_POOL_SCRIPT = textwrap.dedent(
+    """
+    import os, sys, time, numpy as np, eekrs
+    def workers():
+        names = []
+        for t in os.listdir("/proc/self/task"):
+            try:
+                names.append(open(f"/proc/self/task/{t}/comm").read())
+            except FileNotFoundError:  # a thread that ended while we looked
+                pass
+        return sum(n.startswith("eekrs-") for n in names)
+    counts = [0, 3, 0] if sys.argv[1] == "default-first" else [3, 0, 3]
+    for n in counts:
+        assert eekrs.num_threads(n) == 3
+        eekrs.sweep(eekrs.plate_g(), summary=True, mu=np.linspace(0, 0.8, 2000))
+    deadline = time.monotonic() + 10  # threads of a pool found redundant end asynchronously
+    while workers() != 3 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    print(workers())
+    """
+)
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="needs Linux /proc")
+@pytest.mark.parametrize("order", ["default-first", "count-first"])
+def test_num_threads_of_the_default_count_shares_the_default_pool(order: str) -> None:
+    # RAYON_NUM_THREADS=3 makes the default 3 threads; num_threads(3) is then the same pool
+    out = subprocess.run(
+        [sys.executable, "-c", SHARED_POOL_SCRIPT, order],
+        env={**os.environ, "RAYON_NUM_THREADS": "3"},
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=120,
+    )
+    assert int(out.stdout) == 3
+
+
 def test_num_threads_switches_without_changing_results(plate_g: eekrs.Clutch) -> None:
     default = eekrs.num_threads()
     ax = {"mu": np.linspace(0, 0.8, 300), "k_f": np.geomspace(1e6, 1e9, 30)}

@@ -31,9 +31,10 @@ pub const BATCH: usize = 1 << 17;
 /// that a typo (10^6) is an error rather than a million OS threads.
 pub const MAX_THREADS: usize = 1024;
 
-/// The process's pools, one per thread count asked for, and the count in force (0: the
-/// default, `RAYON_NUM_THREADS` else the number of cores). Pools are kept, so switching
-/// back and forth (`num_threads(1)`, `num_threads(2)`, ...) starts no threads.
+/// The process's pools, one per distinct thread count (the default's under 0 and, when
+/// asked for by number, under its count too), and the count in force (0: the default,
+/// `RAYON_NUM_THREADS` else the number of cores). Pools are kept, so switching back and
+/// forth (`num_threads(1)`, `num_threads(2)`, ...) starts no threads.
 struct Pools {
     pid: u32,
     current: usize,
@@ -61,11 +62,16 @@ fn pools_here() -> MutexGuard<'static, Pools> {
 }
 
 /// The thread pool sweeps run on: [`set_threads`]'s count, else `RAYON_NUM_THREADS`, else
-/// the number of cores.
+/// the number of cores. One pool per distinct thread count: asking for the default's count
+/// by number (or for the default after that count) finds the pool already there.
 pub(super) fn pool() -> PyResult<Arc<ThreadPool>> {
     let mut here = pools_here();
     let want = here.current;
-    if let Some((_, p)) = here.by_count.iter().find(|(n, _)| *n == want) {
+    // a pool of `want` threads, or the default pool when it has that many
+    let found = |(n, p): &(usize, Arc<ThreadPool>)| {
+        *n == want || (want != 0 && p.current_num_threads() == want)
+    };
+    if let Some((_, p)) = here.by_count.iter().find(|e| found(e)) {
         return Ok(Arc::clone(p));
     }
     let p = Arc::new(
@@ -75,6 +81,15 @@ pub(super) fn pool() -> PyResult<Arc<ThreadPool>> {
             .build()
             .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?,
     );
+    // The default's count is only known once its pool is built (rayon's rule); if a pool of
+    // that many threads exists, keep that one under 0 too and let the new one's threads end.
+    let built = p.current_num_threads();
+    let same = here
+        .by_count
+        .iter()
+        .find(|(n, _)| *n == built)
+        .map(|(_, q)| Arc::clone(q));
+    let p = same.unwrap_or(p);
     here.by_count.push((want, Arc::clone(&p)));
     Ok(p)
 }
