@@ -132,6 +132,29 @@ def test_dynamic_size_modes_residual() -> None:
             assert np.linalg.norm(r) < 1e-9 * np.linalg.norm(k)
 
 
+@pytest.mark.parametrize("n", [3, 4, 6, 12])
+@pytest.mark.parametrize("scale", [1e-60, 1e40, 1e70])
+def test_stiffness_scale_only_scales_the_roots(n: int, scale: float) -> None:
+    # K and dK times `scale` (any unit system) multiplies every root by sqrt(scale); the
+    # scalar solver once gave NoConvergence (NaN roots) for M^-1 K entries of 1e34-1e45
+    # and over 1e62 at every size here
+    rng = np.random.default_rng(n)
+    a = rng.normal(size=(n, n))
+    k = a @ a.T + n * np.eye(n)
+    s = 0.3 * rng.normal(size=(n, n))
+    mu = np.linspace(0.0, 20.0, 40)
+    frames = [
+        LinearModel(np.eye(n), k * f, params={"mu": 0.0}, dK={"mu": (s - s.T) * f}).sweep(mu=mu)
+        for f in (1.0, scale)
+    ]
+    assert frames[0]["converged"].all() and frames[1]["converged"].all()
+    assert (frames[0]["sigma"] > 0).any()  # the sweep crosses into flutter
+    for col in ("f_hz", "sigma"):
+        got = frames[1][col].to_numpy() / math.sqrt(scale)
+        want = frames[0][col].to_numpy()
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * np.abs(want).max())
+
+
 def test_sweep_and_evaluate_frames() -> None:
     lm = ziegler(0.05)
     df = lm.sweep(P=np.linspace(0, 2, 5))

@@ -131,8 +131,8 @@ fn check_lane<const N: usize>(
 ) {
     let mut want = scalar(a);
     if want.is_none() && ok {
-        // The scalar path gave up (it has failure cases of its own, e.g.
-        // some matrices with entries ~1e36): check against nalgebra.
+        // The scalar path gave up (its iteration budget; the overflow that once
+        // failed it on entries of 1e34-1e45 is fixed): check against nalgebra.
         want = Some(reference(a));
         SCALAR_FAILED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     }

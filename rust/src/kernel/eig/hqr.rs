@@ -56,9 +56,6 @@ pub(super) const SS_HI: f64 = f64::from_bits((1023u64 + 960) << 52); // 2^960
 /// and normal, so the unguarded arithmetic of the QR sweep is safe.
 pub(super) const BIG: f64 = f64::from_bits((1023u64 + 300) << 52); // 2^300
 pub(super) const SMALL: f64 = f64::from_bits((1023u64 - 300) << 52); // 2^-300
-/// Range of |u|^2 for the closed-form next bulge (see the sweep).
-const AN_LO: f64 = f64::from_bits((1023u64 - 400) << 52); // 2^-400
-const AN_HI: f64 = f64::from_bits((1023u64 + 600) << 52); // 2^600
 
 /// Eigenvalues of a general real N x N matrix (row-major a[i][j]); destroys `a`.
 ///
@@ -598,10 +595,17 @@ fn hqr<M: SqMat>(h: &mut M, re: &mut [f64], im: &mut [f64]) -> Result<(), NoConv
                     // so the division overlaps the dot products and the next reflector
                     // no longer waits for the row and column updates to go through
                     // memory: this shortens the sweep's serial dependency chain by ~40%.
-                    // Only used where no product below can overflow or lose accuracy
-                    // to underflow (entries are <= ~2^302 after range scaling).
-                    if (AN_LO..=AN_HI).contains(&ss) {
-                        let (u0, u1, u2) = (ps, q, r);
+                    // Its largest term, beta^2 u_a u_0 u^T B u, has an intermediate of
+                    // |u|^4 |B|, which overflows for entries of ~2^113 and up; so u is
+                    // taken down and beta up by exact powers of two (|u|^2 in [2, 16)):
+                    // the same reflector and the same roundings, with every product now
+                    // of the order of |B| (<= ~2^302 after range scaling). ss is normal
+                    // here (>= SS_LO, or renormalised to ~1 above).
+                    {
+                        let half = (((ss.to_bits() >> 52) & 0x7ff) as i32 - 1023).div_euclid(2);
+                        let down = pow2(-half);
+                        let beta = beta * pow2(2 * half);
+                        let (u0, u1, u2) = (ps * down, q * down, r * down);
                         let (b00, b01, b02) = (h.at(k, k), h.at(k, k + 1), h.at(k, k + 2));
                         let (b10, b11, b12) =
                             (h.at(k + 1, k), h.at(k + 1, k + 1), h.at(k + 1, k + 2));

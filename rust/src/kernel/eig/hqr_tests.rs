@@ -473,6 +473,58 @@ fn extreme_magnitudes() {
     assert_close(&e, &[(s, 0.0), (-2.0 * s, 0.0)], 0.0);
 }
 
+/// `A * 10^e` for every e in -300..=300: converges, and its eigenvalues are those of `A`
+/// times 10^e (scale invariance; `A` itself is checked against nalgebra and faer above).
+fn every_scale<const N: usize>(count: usize, seed: u64) -> f64 {
+    let mut rng = Rng(seed);
+    let mut worst = 0.0f64;
+    for _ in 0..count {
+        let a: [[f64; N]; N] = rng.mat();
+        let want = ours(&a);
+        for e in -300..=300 {
+            let sc = 10f64.powi(e);
+            let b: [[f64; N]; N] = std::array::from_fn(|i| std::array::from_fn(|j| a[i][j] * sc));
+            let (mut m, mut re, mut im) = (b, [0.0; N], [0.0; N]);
+            assert_eq!(
+                eigvals(&mut m, &mut re, &mut im),
+                Ok(()),
+                "N={N} scale 1e{e}"
+            );
+            let mut flat: Vec<f64> = b.iter().flatten().copied().collect();
+            let (mut re_d, mut im_d) = (vec![0.0; N], vec![0.0; N]);
+            assert_eq!(
+                eigvals_dyn(&mut flat, N, &mut re_d, &mut im_d),
+                Ok(()),
+                "dyn 1e{e}"
+            );
+            for (r, i) in [(&re[..], &im[..]), (&re_d[..], &im_d[..])] {
+                let got: Vec<C> = r.iter().zip(i).map(|(&x, &y)| (x / sc, y / sc)).collect();
+                check_pairs(&got);
+                let d = match_err(&got, &want) / max_mod(&want);
+                assert!(d < 1e-11, "N={N} scale 1e{e}: {d:e}");
+                worst = worst.max(d);
+            }
+        }
+    }
+    worst
+}
+
+#[test]
+fn every_scale_converges_to_scaled_eigenvalues() {
+    // The closed-form next bulge once overflowed (|u|^4 |B|) for entries of 1e34-1e45 and
+    // over 1e62 at N >= 4, so that nearly every such matrix gave NoConvergence.
+    let w = [
+        every_scale::<4>(3, 11),
+        every_scale::<6>(3, 12),
+        every_scale::<7>(2, 13),
+        every_scale::<12>(2, 14),
+    ];
+    eprintln!(
+        "every scale: worst rel err N=4/6/7/12 {:.1e} {:.1e} {:.1e} {:.1e}",
+        w[0], w[1], w[2], w[3]
+    );
+}
+
 #[test]
 fn trace_and_determinant_invariants() {
     let mut rng = Rng(2024);
