@@ -598,9 +598,10 @@ fn hqr<M: SqMat>(h: &mut M, re: &mut [f64], im: &mut [f64]) -> Result<(), NoConv
                     // Its largest term, beta^2 u_a u_0 u^T B u, has an intermediate of
                     // |u|^4 |B|, which overflows for entries of ~2^113 and up; so u is
                     // taken down and beta up by exact powers of two (|u|^2 in [2, 16)):
-                    // the same reflector and the same roundings, with every product now
-                    // of the order of |B| (<= ~2^302 after range scaling). ss is normal
-                    // here (>= SS_LO, or renormalised to ~1 above).
+                    // the same reflector, and the same roundings wherever nothing over- or
+                    // underflows, with every product now of the order of |B| (<= ~2^302
+                    // after range scaling). ss is normal here (>= SS_LO, or renormalised
+                    // to ~1 above).
                     {
                         let half = (((ss.to_bits() >> 52) & 0x7ff) as i32 - 1023).div_euclid(2);
                         let down = pow2(-half);
