@@ -57,6 +57,24 @@ pub(super) const SS_HI: f64 = f64::from_bits((1023u64 + 960) << 52); // 2^960
 pub(super) const BIG: f64 = f64::from_bits((1023u64 + 300) << 52); // 2^300
 pub(super) const SMALL: f64 = f64::from_bits((1023u64 - 300) << 52); // 2^-300
 
+/// Range of |(p, q, r)|^2 in which the closed-form next bulge of the QR sweep runs on `u`
+/// as it is: its |u|^4 |B| intermediate then stays between 2^-400 |B| and 2^600 |B|, normal
+/// and finite for every |B| the range scaling leaves (<= ~2^302).
+const AN_LO: f64 = f64::from_bits((1023u64 - 200) << 52); // 2^-200
+const AN_HI: f64 = f64::from_bits((1023u64 + 300) << 52); // 2^300
+
+/// The reflector `I - beta u u^T`, u = (ps, q, r) with |(p, q, r)|^2 = ss (normal), written
+/// with u taken down and beta up by exact powers of two so that |u|^2 lies in [2, 16): the
+/// same reflector, and the same roundings wherever nothing over- or underflows. Kept out of
+/// line: it is rare, and inline it would lengthen the sweep's serial dependency chain.
+#[cold]
+#[inline(never)]
+fn unit_reflector(ss: f64, ps: f64, q: f64, r: f64, beta: f64) -> (f64, f64, f64, f64) {
+    let half = (((ss.to_bits() >> 52) & 0x7ff) as i32 - 1023).div_euclid(2);
+    let down = pow2(-half);
+    (ps * down, q * down, r * down, beta * pow2(2 * half))
+}
+
 /// Eigenvalues of a general real N x N matrix (row-major a[i][j]); destroys `a`.
 ///
 /// Balances, reduces to Hessenberg form and runs the Francis double-shift QR
@@ -596,17 +614,14 @@ fn hqr<M: SqMat>(h: &mut M, re: &mut [f64], im: &mut [f64]) -> Result<(), NoConv
                     // no longer waits for the row and column updates to go through
                     // memory: this shortens the sweep's serial dependency chain by ~40%.
                     // Its largest term, beta^2 u_a u_0 u^T B u, has an intermediate of
-                    // |u|^4 |B|, which overflows for entries of ~2^113 and up; so u is
-                    // taken down and beta up by exact powers of two (|u|^2 in [2, 16)):
-                    // the same reflector, and the same roundings wherever nothing over- or
-                    // underflows, with every product now of the order of |B| (<= ~2^302
-                    // after range scaling). ss is normal here (>= SS_LO, or renormalised
-                    // to ~1 above).
+                    // |u|^4 |B|, which overflows for entries of ~2^113 and up: outside
+                    // [AN_LO, AN_HI] u and beta are first rescaled ([`unit_reflector`]).
                     {
-                        let half = (((ss.to_bits() >> 52) & 0x7ff) as i32 - 1023).div_euclid(2);
-                        let down = pow2(-half);
-                        let beta = beta * pow2(2 * half);
-                        let (u0, u1, u2) = (ps * down, q * down, r * down);
+                        let (u0, u1, u2, beta) = if (AN_LO..=AN_HI).contains(&ss) {
+                            (ps, q, r, beta)
+                        } else {
+                            unit_reflector(ss, ps, q, r, beta)
+                        };
                         let (b00, b01, b02) = (h.at(k, k), h.at(k, k + 1), h.at(k, k + 2));
                         let (b10, b11, b12) =
                             (h.at(k + 1, k), h.at(k + 1, k + 1), h.at(k + 1, k + 2));
