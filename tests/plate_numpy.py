@@ -239,6 +239,41 @@ def rigid_roots(p: Mapping[str, float]) -> np.ndarray:
     return lam[np.lexsort((lam.real, lam.imag))]
 
 
+def rigid_roots_spinning(p: Mapping[str, float]) -> np.ndarray:
+    """The rigid plate of :func:`rigid_roots` spinning at ``omega`` and damped: Euler's
+    equations (physics-research.md 1.2, ``I theta_x'' + J omega theta_y' = Q_x``,
+    ``I theta_y'' - J omega theta_x' = Q_y``, ``J = m (r_o^2 + r_i^2)/2``) and modal damping
+    ``zeta + eta_c/2`` on each of its three modes (a rigid plate's strain energy is all in
+    the cushion). The first-order roots with ``Im > 0``, sorted by frequency."""
+    h = 2 * p["l"]
+    m = p["rho"] * np.pi * (p["r_o"] ** 2 - p["r_i"] ** 2) * h
+    inertia = m * (p["r_o"] ** 2 + p["r_i"] ** 2) / 4 + m * h**2 / 12
+    polar = m * (p["r_o"] ** 2 + p["r_i"] ** 2) / 2
+    (rc, _, kxf), (_, _, kxr), (_, _, kyf), (_, _, kyr) = point_springs(p)
+    Ks = np.array([
+        [kxf + kxr + kyf + kyr, rc * (kyf - kyr), -rc * (kxf - kxr)],
+        [rc * (kyf - kyr), rc**2 * (kyf + kyr), 0.0],
+        [-rc * (kxf - kxr), 0.0, rc**2 * (kxf + kxr)],
+    ])  # fmt: skip
+    mu, l, s = p["mu"], p["l"], p["slip"]  # noqa: E741 - the paper's symbol
+    Km = np.zeros((3, 3))
+    Km[1, 0] = -s * mu * l * (kxf - kxr)
+    Km[1, 2] = s * mu * l * rc * (kxf + kxr)
+    Km[2, 0] = -s * mu * l * (kyf - kyr)
+    Km[2, 1] = -s * mu * l * rc * (kyf + kyr)
+    M = np.diag([m, inertia, inertia])
+    w2, Phi = eigh(Ks, M)
+    zeta = p["zeta"] + 0.5 * p["eta_c"]
+    C = p["alpha"] * M + p["beta"] * Ks + M @ Phi @ np.diag(2 * zeta * np.sqrt(w2)) @ Phi.T @ M
+    G = np.zeros((3, 3))
+    G[1, 2], G[2, 1] = polar * p["omega"], -polar * p["omega"]
+    Mi = np.linalg.inv(M)
+    A = np.block([[np.zeros((3, 3)), np.eye(3)], [-Mi @ (Ks + Km), -Mi @ (C + G)]])
+    ev = eigvals(A)
+    lam = ev[ev.imag > 0]
+    return lam[np.argsort(lam.imag)]
+
+
 # -- the exact free-free annular Kirchhoff plate (physics-research.md 3.3) ------------------
 def _bessel(n: int, x: Any) -> list[tuple[Any, Any, Any, Any]]:
     return [

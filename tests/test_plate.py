@@ -275,6 +275,74 @@ def test_plate_study_labels_and_participation() -> None:
     assert set(part["label"][:2]) == {"W 1s", "W 1c"}
 
 
+RPM = 2 * np.pi / 60
+
+
+def _brentq_speed(p: dict, a_rpm: float, b_rpm: float, roots) -> float:  # type: ignore[no-untyped-def]
+    """The speed [rpm] in (a, b) where ``roots(p at omega)`` crosses the engine's stability
+    margin ``sigma = 1e-8 |lambda|`` (a sign change of the largest margin)."""
+    from scipy.optimize import brentq
+
+    def margin(w: float) -> float:
+        lam = roots({**p, "omega": w})
+        return float(np.max(lam.real - 1e-8 * np.abs(lam)))
+
+    return brentq(margin, a_rpm * RPM, b_rpm * RPM, xtol=1e-9) / RPM
+
+
+@needs_kernel
+@pytest.mark.parametrize("slip", [1.0, -1.0])
+def test_spinning_rigid_limit_is_eulers_rigid_plate(slip: float) -> None:
+    # E large: the plate is the rigid body of Euler's equations on the four springs, with
+    # the cushion's modal damping; the critical speed is that of the rigid plate to ~1e-5
+    # (the elastic correction falls as 1/E: 1e-3 at E = 1e13)
+    plate = eekrs.plate_g_physical(E=1e16, slip=slip)
+    p = dict(zip(pn.NAMES, (float(x) for x in plate.vector()), strict=True))
+    want = _brentq_speed(p, 1.0, 3000.0, pn.rigid_roots_spinning)
+    got = eekrs.critical(plate, "omega", (0.0, 6000 * RPM)) / RPM
+    assert abs(got / want - 1) < 3e-5, (got, want)
+
+
+@needs_kernel
+def test_plate_c10_critical_speeds_and_modes() -> None:
+    """C10 for the physical plates (docs/plate.md): a low threshold, no window; each
+    critical speed checked against the NumPy reference's own first-order model."""
+    from eekrs.paper import plate_study
+
+    claim, data = plate_study.plate_c10(n=41)
+    assert claim["holds"] is False
+    crit = {("G", "drive"): 445.08, ("G", "coast"): 183.59, ("V", "drive"): 0.0}
+    for key, rpm in crit.items():
+        assert data[key]["verdict"] == "threshold", key
+        assert data[key]["intervals"][-1][1] == math.inf, key
+        assert abs(data[key]["rpm_crit"] - rpm) < 0.05, (key, data[key]["rpm_crit"])
+    # V is unstable at rest at its mu = 0.35 (the 3-ND doublet) and stays so
+    assert data[("V", "coast")]["intervals"] == [(0.0, math.inf)]
+    assert data[("V", "drive")]["onset"][1].startswith("3ND/0NC")
+    mus = data[("G", "drive")]["mu_crit"]
+    for rpm, want in ((0.0, 0.5297), (1000.0, 0.1809), (2000.0, 0.1330), (3000.0, 0.1270)):
+        assert abs(mus[rpm] - want) < 2e-4, (rpm, mus[rpm])
+    assert abs(data[("G", "coast")]["mu_crit"][2000.0] - 0.1101) < 2e-4
+    assert data[("G", "coast")]["mode"][2000.0][1].startswith("W")
+    assert data[("V", "coast")]["mode"][3000.0][1].startswith("B")  # the 2-ND bending
+    assert data["undamped_G"]["2000rpm"] < 1e-5
+    # the critical speeds of plate G against the independent NumPy model (same energies,
+    # its own quadrature and basis), root-found on its own margin
+    g = eekrs.plate_g_physical()
+    for slip, key, (a, b) in ((1.0, "drive", (300, 600)), (-1.0, "coast", (100, 300))):
+        p = dict(zip(pn.NAMES, (float(x) for x in g.replace(slip=slip).vector()), strict=True))
+        ref = _brentq_speed(p, a, b, lambda q: pn.roots(q, g.n_diam, g.n_radial))
+        assert abs(data[("G", key)]["rpm_crit"] / ref - 1) < 1e-4, (key, ref)
+
+
+@needs_kernel
+def test_at_rest_the_slip_direction_does_not_change_the_roots() -> None:
+    # the reflection x -> -x maps the four points onto themselves and reverses the slip
+    g = eekrs.plate_g_physical()
+    a, b = _lam(g), _lam(g.replace(slip=-1.0))
+    assert np.max(matched_errors(a[None, :], b[None, :])) < 1e-9
+
+
 @needs_kernel
 def test_plate_claims_and_figures(tmp_path) -> None:
     import matplotlib

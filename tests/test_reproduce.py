@@ -66,12 +66,14 @@ def test_files_written(quick_run):
         "physical_value",
         "physical_holds",
     }
-    for name in ("fig15_plate_modes.png", "fig06p_mu.png", "fig07p_E.png"):
+    for name in ("fig15_plate_modes.png", "fig06p_mu.png", "fig07p_E.png", "fig14p_mu_rpm.png"):
         _is_real_image(out / name)
         assert pl.read_parquet(out / name.replace(".png", ".parquet")).height > 0
     physical = {r["claim"]: r for r in rows}
     assert physical["C1"]["physical_value"]
-    assert physical["C1"]["physical_holds"] in ("true", "false")
+    # the third column states every claim, C10 (speed) included
+    assert all(r["physical_holds"] in ("true", "false") for r in rows)
+    assert "threshold" in physical["C10"]["physical_value"]
     assert all(r["holds"] in ("true", "false") for r in rows)
     # the second column re-states C2-C8 only
     stated = [r["claim"] for r in rows if r["spinning_holds"] in ("true", "false")]

@@ -3,9 +3,11 @@
 ``plate_claims()`` computes claims C1-C9 of docs/calibration.md for
 :func:`eekrs.plate_g_physical` and :func:`eekrs.plate_v_physical` with their documented
 damping, and the undamped numbers beside them, and says which mode goes unstable first and
-what it is made of (its participation in the free modes). ``plate_figures(out)`` writes
-``fig15_plate_modes.png``, ``fig06p_mu.png`` and ``fig07p_E.png`` with their data as
-parquet. docs/plate.md discusses the results. Units are SI; frequencies in Hz.
+what it is made of (its participation in the free modes). ``plate_c10()`` computes claim
+C10 (the speed window) for the damped physical plates, drive and coast. ``plate_figures(out)``
+writes ``fig15_plate_modes.png``, ``fig06p_mu.png``, ``fig07p_E.png`` and
+``fig14p_mu_rpm.png`` with their data as parquet. docs/plate.md discusses the results.
+Units are SI (speeds also in rpm = omega 60 / (2 pi)); frequencies in Hz.
 """
 
 from __future__ import annotations
@@ -25,10 +27,19 @@ from eekrs.engine.points import eigen, modes
 from eekrs.engine.sweep import sweep
 from eekrs.errors import NoCrossingError
 from eekrs.models.plate import Plate, plate_g_physical, plate_v_physical
+from eekrs.paper.speed import C10_RPM, RPM, SCAN_TOP_RPM, speed_scan
 
-__all__ = ["PLATE_FIGURES", "free_modes", "participation", "plate_claims", "plate_figures"]
+__all__ = [
+    "PLATE_FIGURES",
+    "family",
+    "free_modes",
+    "participation",
+    "plate_c10",
+    "plate_claims",
+    "plate_figures",
+]
 
-PLATE_FIGURES = ("fig15_plate_modes.png", "fig06p_mu.png", "fig07p_E.png")
+PLATE_FIGURES = ("fig15_plate_modes.png", "fig06p_mu.png", "fig07p_E.png", "fig14p_mu_rpm.png")
 MU_BRACKET = (0.0, 1.5)
 
 
@@ -93,8 +104,19 @@ def participation(plate: Plate) -> pl.DataFrame:
 
 
 def _mu_crit(plate: Plate, **fixed: Any) -> float:
+    """The first unstable ``mu`` in :data:`MU_BRACKET` (``inf``: none). The coarse scan is
+    one batched sweep (151 samples); :func:`eekrs.critical` refines the first stable ->
+    unstable step (the same root as ``critical`` over the whole bracket with that scan)."""
+    p = plate.replace(**fixed) if fixed else plate
+    mus = np.linspace(*MU_BRACKET, 151)
+    flags = sweep(p, summary=True, mu=mus)["unstable"].to_numpy()
+    if not flags.any():
+        return math.inf
+    j = int(np.argmax(flags))
     try:
-        return critical(plate, "mu", MU_BRACKET, n_scan=150, **fixed)
+        if j == 0:  # unstable at mu = 0 cannot be: let critical say why
+            return critical(p, "mu", MU_BRACKET, n_scan=150)
+        return critical(p, "mu", (float(mus[j - 1]), float(mus[j])), n_scan=8)
     except NoCrossingError:
         return math.inf
 
@@ -255,7 +277,7 @@ def plate_claims(
     """Claims C1-C9 for the physical plates: ``claim, statement, eekrs_value, holds`` with
     the documented damping, and ``undamped_value, undamped_holds`` with ``eta_p = eta_c = 0``.
 
-    Speed (C10 of issue 18) is not a claim of this branch; ``Plate(omega=...)`` computes it.
+    Speed (C10) is :func:`plate_c10`.
     """
     g = plate_g_physical() if g is None else g
     v = plate_v_physical() if v is None else v
@@ -278,6 +300,143 @@ def plate_claims(
         for c in STATEMENTS
     ]
     return pl.DataFrame(rows)
+
+
+# -- C10: speed ---------------------------------------------------------------------------
+_FAMILY_NAMES = {(0, 0): "H", (1, 0): "W", (2, 0): "B", (0, 1): "umbrella"}
+
+
+def family(part: pl.DataFrame) -> list[tuple[int, int, float]]:
+    """The families of a :func:`participation` frame, largest first: ``(nodal diameters,
+    nodal circles, share)`` with the cos and sin halves of a doublet summed (a spinning
+    plate's travelling waves mix them). Heave is ``(0, 0)``, the wobble ``(1, 0)``, the
+    first bending ``(2, 0)``; ``free_modes``' index within a family is its nodal circles."""
+    shares: dict[tuple[int, int], float] = {}
+    for label, share in zip(part["label"], part["share"], strict=True):
+        if label == "H":
+            key = (0, 0)
+        elif label[0] in "WB":
+            key = (int(label[2]), 0)
+        else:
+            n, idx = label[:-1].split("#")[0], label.split("#")[1]
+            key = (int(n[:-1] if n[-1] in "cs" else n), int(idx))
+        shares[key] = shares.get(key, 0.0) + float(share)
+    return sorted(((n, c, x) for (n, c), x in shares.items()), key=lambda t: -t[2])
+
+
+def _family_text(part: pl.DataFrame) -> str:
+    """``"W 96 %"``, or the two largest families when the first holds less than 80 %."""
+    fams = family(part)
+
+    def one(n: int, c: int, x: float) -> str:
+        return f"{_FAMILY_NAMES.get((n, c), f'{n}ND/{c}NC')} {100 * x:.0f} %"
+
+    top = [one(*fams[0])]
+    if fams[0][2] < 0.8 and len(fams) > 1:
+        top.append(one(*fams[1]))
+    return " + ".join(top)
+
+
+def _unstable_mode(plate: Plate) -> tuple[float, str]:
+    """Frequency [Hz] and family text of the most unstable root of ``plate``."""
+    e = eigen(plate)
+    k = int(np.argmax(e["sigma"].to_numpy()))
+    return float(e["f_hz"][k]), _family_text(participation(plate))
+
+
+def _slip_label(slip: float) -> str:
+    return "drive" if slip > 0 else "coast"
+
+
+def plate_c10(
+    g: Plate | None = None,
+    v: Plate | None = None,
+    *,
+    top_rpm: float = SCAN_TOP_RPM,
+    n: int = 121,
+) -> tuple[dict[str, Any], dict[Any, Any]]:
+    """Claim C10 (eek needs 1500-2500 rpm) for the damped physical plates, drive and coast.
+
+    As :func:`eekrs.paper.speed.c10` for the lumped plates: at the plates' ``mu`` the speed
+    axis ``0 .. top_rpm`` is scanned at ``n`` points (one batched sweep) and every change of
+    stability refined by :func:`eekrs.critical` on ``omega``; ``mu_crit`` is root-found at
+    :data:`~eekrs.paper.speed.C10_RPM`, with the frequency and the nodal family of the root
+    that goes unstable there. At rest the slip direction does not change the roots (the
+    reflection ``x -> -x`` maps the four points onto themselves and reverses the slip), so
+    the coast value at 0 rpm is the drive one. Returns the claim's ``(statement, value,
+    holds)`` and the data: ``data[(plate, "drive"|"coast")]`` with ``intervals`` [rpm],
+    ``rpm_crit``, ``verdict``, ``onset`` (frequency and family at the critical speed),
+    ``mu_crit`` and ``mode`` at each speed; ``data["undamped_G"]["2000rpm"]``: ``mu_crit`` of
+    the undamped plate G at 2000 rpm.
+    """
+    g = plate_g_physical() if g is None else g
+    v = plate_v_physical() if v is None else v
+    data: dict[Any, Any] = {}
+    parts = []
+    window_ok = False
+    for name, p in (("G", g), ("V", v)):
+        for slip in (1.0, -1.0):
+            ps = p.replace(slip=slip)
+            scan = speed_scan(ps, top_rpm, n)
+            rc = scan["rpm_crit"]
+            onset = (math.nan, "none")
+            if math.isfinite(rc):
+                onset = _unstable_mode(ps.replace(omega=(rc * (1 + 1e-4) + 1e-3) * RPM))
+            mus: dict[float, float] = {}
+            mode: dict[float, tuple[float, str]] = {}
+            for x in C10_RPM:
+                if x == 0.0 and slip < 0 and (name, "drive") in data:
+                    mus[x] = data[(name, "drive")]["mu_crit"][x]
+                    mode[x] = data[(name, "drive")]["mode"][x]
+                    continue
+                px = ps.replace(omega=x * RPM)
+                mus[x] = _mu_crit(px)
+                mode[x] = (
+                    _unstable_mode(px.replace(mu=mus[x] * (1 + 1e-4) + 1e-9))
+                    if math.isfinite(mus[x])
+                    else (math.nan, "none")
+                )
+            data[(name, _slip_label(slip))] = {
+                **scan,
+                "onset": onset,
+                "mu_crit": mus,
+                "mode": mode,
+            }
+            if not scan["intervals"]:
+                crit = f"stable to {top_rpm:.0f} rpm"
+            else:
+                iv = ", ".join(
+                    f"{a:.0f}-{'' if not math.isfinite(b) else f'{b:.0f}'}"
+                    for a, b in scan["intervals"]
+                )
+                at = "at rest" if rc == 0 else f"from {rc:.0f} rpm"
+                crit = (
+                    f"{scan['verdict']}, unstable at {iv} rpm ({at}: {onset[1]}, {onset[0]:.0f} Hz)"
+                )
+            parts.append(
+                f"{name} {_slip_label(slip)}: {crit}; mu_crit "
+                + " / ".join(f"{mus[x]:.3f} ({mode[x][1]}, {mode[x][0]:.0f} Hz)" for x in C10_RPM)
+            )
+            if name == "G" and scan["verdict"] == "window":
+                window_ok = window_ok or all(1000 <= a and b <= 3000 for a, b in scan["intervals"])
+    bare = g.replace(eta_p=0.0, eta_c=0.0, zeta=0.0, alpha=0.0, beta=0.0)
+    und = {"2000rpm": _mu_crit(bare.replace(omega=2000 * RPM))}
+    data["undamped_G"] = und
+    value = (
+        f"at mu = {g.mu:g}, 0-{top_rpm:.0f} rpm (mu_crit at "
+        + " / ".join(f"{x:.0f}" for x in C10_RPM)
+        + " rpm, the mode that goes unstable: family and frequency): "
+        + "; ".join(parts)
+        + f". Undamped G at 2000 rpm: mu_crit {und['2000rpm']:.2g} (any friction flutters "
+        "the undamped spinning plate)"
+    )
+    claim = {
+        "statement": "eek needs engine speed 1500-2500 rpm near full engagement "
+        "(damped physical plates G and V, drive and coast)",
+        "value": value,
+        "holds": window_ok,
+    }
+    return claim, data
 
 
 # -- figures -------------------------------------------------------------------------------
@@ -400,13 +559,64 @@ def fig07p(out: Path, g: Plate, v: Plate, n: int = 41) -> None:
     _save(fig, out / "fig07p_E.png")
 
 
-def plate_figures(out: str | os.PathLike[str], *, n: int = 61) -> list[str]:
-    """Write ``fig15_plate_modes.png``, ``fig06p_mu.png``, ``fig07p_E.png`` (and parquet
-    data of the same stems) into ``out``; returns the PNG paths."""
+def fig14p(out: Path, g: Plate, v: Plate, n: int = 31, c10: dict[Any, Any] | None = None) -> None:
+    """Stability maps ``mu x rpm`` of the damped physical plates G and V, drive and coast
+    (the plate analogue of fig14); ``c10`` (:func:`plate_c10`'s data) marks the
+    root-found ``mu_crit`` and the critical speed at the plates' ``mu``."""
+    import matplotlib.pyplot as plt
+
+    from eekrs.plot.maps import stability_map
+
+    rpm = np.linspace(0.0, 4000.0, n)
+    mu = np.linspace(0.0, 0.8, max(11, (4 * n) // 5))
+    frames = []
+    fig, axes = plt.subplots(2, 2, figsize=(13, 10), constrained_layout=True)
+    for row, (name, p) in enumerate((("G", g), ("V", v))):
+        df = sweep(p, summary=True, mu=mu, omega=rpm * RPM, slip=[1.0, -1.0])
+        df = df.with_columns((pl.col("omega") / RPM).alias("rpm"), pl.lit(name).alias("plate"))
+        frames.append(df)
+        for col, slip in enumerate((1.0, -1.0)):
+            ax = axes[row, col]
+            part = df.filter(pl.col("slip") == slip).drop("slip", "omega", "plate")
+            points: dict[str, tuple[float, float]] = {}
+            d = (c10 or {}).get((name, _slip_label(slip)))
+            if d is not None:
+                for x, m in d["mu_crit"].items():
+                    if math.isfinite(m) and x <= rpm[-1]:
+                        points[f"mu_crit {m:.3f} ({d['mode'][x][1]})"] = (x, m)
+                if 0 < d["rpm_crit"] <= rpm[-1]:
+                    points[f"critical speed {d['rpm_crit']:.0f} rpm"] = (d["rpm_crit"], p.mu)
+            stability_map(
+                part,
+                x="rpm",
+                y="mu",
+                points=points,
+                title=f"plate {name} physical, damped, {_slip_label(slip)} (slip = {slip:+g})",
+                ax=ax,
+            )
+            ax.axhline(p.mu, color="k", ls=":", lw=1)
+            for x in (1500, 2500):
+                ax.axvline(x, color="0.2", ls="--", lw=0.9)
+            ax.text(2000, 0.02, "paper: eek\n1500-2500 rpm", ha="center", fontsize=8)
+    _write(pl.concat(frames), out / "fig14p_mu_rpm.parquet")
+    fig.suptitle(
+        r"Fig. 14 analogue: friction $\mu$ against speed, continuous plates with physical "
+        "values (eta_p 0.005 / 0.00175, eta_c 0.01)"
+    )
+    _save(fig, out / "fig14p_mu_rpm.png")
+
+
+def plate_figures(
+    out: str | os.PathLike[str], *, n: int = 61, c10: dict[Any, Any] | None = None
+) -> list[str]:
+    """Write ``fig15_plate_modes.png``, ``fig06p_mu.png``, ``fig07p_E.png`` and
+    ``fig14p_mu_rpm.png`` (and parquet data of the same stems) into ``out``; returns the
+    PNG paths. ``c10``: :func:`plate_c10`'s data, marked on fig14p."""
     path = Path(out)
     path.mkdir(parents=True, exist_ok=True)
     g, v = plate_g_physical(), plate_v_physical()
     fig15(path, g.replace(mu=0.0))
     fig06p(path, g, n)
     fig07p(path, g, v, max(11, (2 * n) // 3))
+    fig14p(path, g, v, max(11, n // 2), c10)
     return [str(path / f) for f in PLATE_FIGURES]

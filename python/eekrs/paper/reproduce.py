@@ -6,10 +6,11 @@ Writes into ``out``: ``fig06_mu.png``, ``fig07_kf.png``, ``fig09_ri_ro.png``,
 ``fig08_modes.gif``, ``fig08_modes.png``, ``fig_time.png``), the data behind each figure as
 parquet (same stem), and the claims table ``claims.csv`` / ``claims.md`` (C1-C10 of
 docs/calibration.md: statement, the number eekrs computes, whether it holds; a second
-column re-states C2-C8 for the damped plates spinning at 2000 rpm in drive, a third C1-C9
+column re-states C2-C8 for the damped plates spinning at 2000 rpm in drive, a third C1-C10
 for the physical plates of the continuous model, ``eekrs.plate_g_physical()`` /
 ``plate_v_physical()``, with their documented damping), and the continuous plate's
-``fig15_plate_modes.png``, ``fig06p_mu.png`` and ``fig07p_E.png`` (docs/plate.md).
+``fig15_plate_modes.png``, ``fig06p_mu.png``, ``fig07p_E.png`` and ``fig14p_mu_rpm.png``
+(docs/plate.md).
 """
 
 from __future__ import annotations
@@ -501,7 +502,8 @@ def write_claims(out: Path, rows: list[Claim]) -> None:
         f"spinning at {SPIN_RPM:.0f} rpm in drive; `nan` there means no crossing in the",
         "bracket (unstable, or stable, throughout). The third column is the continuous",
         "Kirchhoff plate with physical values (`eekrs.plate_g_physical()`,",
-        "`eekrs.plate_v_physical()`, damped; docs/plate.md), at rest.",
+        "`eekrs.plate_v_physical()`, damped; docs/plate.md): C1-C9 at rest, C10 spinning",
+        "(drive and coast, 0-6000 rpm).",
         "",
         "| claim | statement | eekrs value (paper: undamped, at rest) | holds "
         f"| damped, {SPIN_RPM:.0f} rpm drive | holds | continuous plate, physical | holds |",
@@ -579,8 +581,10 @@ def reproduce(
     def plate_study() -> None:
         from eekrs.paper import plate_study as ps
 
-        ps.plate_figures(path, n=21 if quick else 61)
+        c10_row, c10_data = ps.plate_c10(n=41 if quick else 121)
+        ps.plate_figures(path, n=21 if quick else 61, c10=c10_data)
         table = {r["claim"]: r for r in ps.plate_claims().iter_rows(named=True)}
+        table["C10"] = {"eekrs_value": c10_row["value"], "holds": c10_row["holds"]}
         rows[:] = [
             dataclasses.replace(
                 r,
@@ -592,7 +596,7 @@ def reproduce(
             for r in rows
         ]
 
-    steps.append(("continuous plate: fig15, fig06p, fig07p, claims", plate_study))
+    steps.append(("continuous plate: C10, fig15, fig06p, fig07p, fig14p, claims", plate_study))
     steps.append(("claims.csv / claims.md", lambda: write_claims(path, rows)))
     with progress_bar(total=len(steps), enabled=progress, unit="step") as bar:
         for label, fn in steps:

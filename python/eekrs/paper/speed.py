@@ -18,10 +18,10 @@ import polars as pl
 
 from eekrs.analysis.boundary import boundary
 from eekrs.analysis.critical import critical
-from eekrs.engine.points import sigma_max
 from eekrs.engine.sweep import sweep
 from eekrs.errors import NoCrossingError
 from eekrs.models.clutch import Clutch
+from eekrs.models.protocol import Model
 
 __all__ = ["C10_RPM", "RPM", "c10", "fig13", "fig14", "speed_scan"]
 
@@ -31,7 +31,6 @@ C10_RPM = (0.0, 1000.0, 2000.0, 3000.0)
 #: the top of the speed range scanned for C10 [rpm]: beyond the paper's window, so that a
 #: window (unstable, then stable again) would show
 SCAN_TOP_RPM = 6000.0
-_UNSTABLE = 1e-8 * 2 * np.pi * 450  # sigma above STABILITY_RTOL |lambda| of the wobble
 
 
 def _label(slip: float) -> str:
@@ -98,8 +97,9 @@ def fig14(out: Path, gd: Clutch, n: int, save: Any, write: Any) -> None:
     save(fig, out, "fig14_mu_rpm.png")
 
 
-def speed_scan(c: Clutch, top_rpm: float = SCAN_TOP_RPM, n: int = 241) -> dict[str, Any]:
-    """Where ``c`` (at its ``mu`` and ``slip``) is unstable on ``0 .. top_rpm``.
+def speed_scan(c: Model, top_rpm: float = SCAN_TOP_RPM, n: int = 241) -> dict[str, Any]:
+    """Where ``c`` (a damped :class:`~eekrs.Clutch` or :class:`~eekrs.Plate`, at its ``mu``
+    and ``slip``) is unstable on ``0 .. top_rpm``.
 
     The speed axis is scanned at ``n`` points and every change of stability is refined by
     :func:`eekrs.critical` on ``omega``. Returns the unstable intervals ``[(a, b), ...]``
@@ -109,7 +109,8 @@ def speed_scan(c: Clutch, top_rpm: float = SCAN_TOP_RPM, n: int = 241) -> dict[s
     possibly with stable gaps) or ``"neither"``.
     """
     rpm = np.linspace(0.0, top_rpm, n)
-    flags = np.array([sigma_max(c.replace(omega=x * RPM)) > _UNSTABLE for x in rpm])
+    # one batched sweep; its stability flag is the engine's (sigma > STABILITY_RTOL |lambda|)
+    flags = sweep(c, summary=True, omega=rpm * RPM)["unstable"].to_numpy()
     if not flags.any():
         return {"intervals": [], "rpm_crit": np.inf, "verdict": "neither"}
     edges = []
@@ -146,7 +147,7 @@ def _verdict(verdicts: dict[tuple[str, str], str]) -> str:
     return "Mixed: " + ", ".join(f"{a} {b}: {k}" for (a, b), k in verdicts.items())
 
 
-def mu_crit(c: Clutch, rpm: float) -> float:
+def mu_crit(c: Model, rpm: float) -> float:
     """``mu_crit`` at ``rpm`` (NaN when no crossing below mu = 2)."""
     try:
         return critical(c, "mu", (0.0, 2.0), omega=rpm * RPM)
