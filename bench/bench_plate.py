@@ -7,10 +7,12 @@ batched QR, root report). NumPy: the matrices of every point from ``PlateKernel.
 (not timed), stacked ``A = L^-1 K L^-T`` built with NumPy (not timed), then timed only
 ``numpy.linalg.eigvals`` on the stack plus the root selection and sort, as
 bench/bench_sweep.py times its NumPy peer. Medians of ``--repeat``; the ratio printed is
-NumPy time / eekrs time (the issue asks >= 3 at the default basis, n_diam = 3, n_radial = 4).
+NumPy time / eekrs time (the issue asks >= 3 at the default basis). The default basis is
+``eekrs.Plate``'s, n_diam = 5, n_radial = 4 (44 DOF; docs/plate.md, "Default basis": a
+smaller (3, 4) basis moves plate G's mu_crit by 17 %).
 
 Run:
-    python bench/bench_plate.py [--n 4000] [--repeat 5] [--n-diam 3] [--n-radial 4]
+    python bench/bench_plate.py [--n 4000] [--repeat 5] [--n-diam 5] [--n-radial 4]
 """
 
 from __future__ import annotations
@@ -25,9 +27,15 @@ import time
 
 import numpy as np
 
+import eekrs
 from eekrs import _eekrs
 
 TWO_PI = 2 * np.pi
+#: the model's default basis (nodal diameters, radial functions), read from eekrs.Plate
+DEFAULT_BASIS = (
+    eekrs.Plate.__dataclass_fields__["n_diam"].default,
+    eekrs.Plate.__dataclass_fields__["n_radial"].default,
+)
 
 
 def base_vector() -> np.ndarray:
@@ -65,8 +73,8 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--n", type=int, default=4000)
     ap.add_argument("--repeat", type=int, default=5)
-    ap.add_argument("--n-diam", type=int, default=3)
-    ap.add_argument("--n-radial", type=int, default=4)
+    ap.add_argument("--n-diam", type=int, default=DEFAULT_BASIS[0])
+    ap.add_argument("--n-radial", type=int, default=DEFAULT_BASIS[1])
     ap.add_argument("--cushion", default="points")
     a = ap.parse_args()
     kern = _eekrs.PlateKernel(a.n_diam, a.n_radial, a.cushion)
