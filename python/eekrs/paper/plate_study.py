@@ -317,9 +317,9 @@ def family(part: pl.DataFrame) -> list[tuple[int, int, float]]:
             key = (0, 0)
         elif label[0] in "WB":
             key = (int(label[2]), 0)
-        else:
-            n, idx = label[:-1].split("#")[0], label.split("#")[1]
-            key = (int(n[:-1] if n[-1] in "cs" else n), int(idx))
+        else:  # "{n}{c|s}#{index}"
+            head, idx = label.split("#")
+            key = (int(head[:-1]), int(idx))
         shares[key] = shares.get(key, 0.0) + float(share)
     return sorted(((n, c, x) for (n, c), x in shares.items()), key=lambda t: -t[2])
 
