@@ -15,6 +15,7 @@ import numpy as np
 import polars as pl
 
 import eekrs
+from eekrs.design.kinds import numeric
 from eekrs.design.remedies import is_unstable
 from eekrs.design.schema import DesignError, deflection_for_load, kind_of
 
@@ -28,29 +29,21 @@ __all__ = [
     "tornado_data",
 ]
 
-DOMINANT = 0.3  # a DOF "moves" in a mode when its share is at least this of the largest
-ROTATIONS = ("theta_x", "theta_y")
-
-
 def modes_table(model: Any) -> pl.DataFrame:
     """``mode, f_hz, sigma, zeta, unstable, dofs, motion`` at the design point.
 
-    Rotations are weighed as the displacement they give at the contact radius ``r``, so the
-    shares compare metres with metres; ``dofs`` lists the DOFs with a share of at least
-    :data:`DOMINANT`, largest first, as ``name share``.
+    ``dofs`` lists what moves in each mode with its share (at least
+    :data:`~eekrs.design.kinds.DOMINANT` of the largest), largest first, as ``name share``;
+    the kind's ``describe`` decides how DOFs are weighed and grouped.
     """
     _, shapes = eekrs.modes(model)
     ev = eekrs.eigen(model)
-    r = model.derived()["r"]
-    scale = np.array([r if n in ROTATIONS else 1.0 for n in eekrs.DOF_NAMES])
+    describe = kind_of(model).describe
     rows = []
     for k in range(shapes.shape[0]):
         f, s = float(ev["f_hz"][k]), float(ev["sigma"][k])
         lam = abs(complex(s, 2 * math.pi * f))
-        amp = np.abs(shapes[k]) * scale
-        share = amp / amp.max()
-        order = [i for i in np.argsort(-share, kind="stable") if share[i] >= DOMINANT]
-        top = eekrs.DOF_NAMES[order[0]]
+        dofs, motion = describe(model, shapes[k])
         rows.append(
             {
                 "mode": k,
@@ -58,8 +51,8 @@ def modes_table(model: Any) -> pl.DataFrame:
                 "sigma": s,
                 "zeta": -s / lam + 0.0 if lam > 0 else 0.0,
                 "unstable": bool(s > eekrs.STABILITY_RTOL * lam),
-                "dofs": ", ".join(f"{eekrs.DOF_NAMES[i]} {share[i]:.2f}" for i in order),
-                "motion": "plate tilt (wobble)" if top in ROTATIONS else "elastic (bending/heave)",
+                "dofs": dofs,
+                "motion": motion,
             }
         )
     return pl.DataFrame(rows)
@@ -109,7 +102,7 @@ def engagement(
     unstable``; ``level`` is the fraction of the operating load, or of ``k_c``) and the
     onset: the lowest unstable level, refined by bisection on the stability flag.
     """
-    r = model.derived()["r"]
+    r = kind_of(model).radius(model)
     levels = np.linspace(start, 1.0, n)
     if cushion is not None and clamp_load is not None:
         theta, mirrored = _theta(cushion, model.gamma, r, model.k_c)
@@ -205,11 +198,17 @@ def engagement(
 
 
 def remedy_point(model: Any, frame: pl.DataFrame) -> tuple[Any, str]:
-    """Where remedies are sought: the operating point, unless the design is stable there
-    but eeks part-way through the engagement; then its worst engagement level."""
-    if is_unstable(model) or not frame["unstable"].any():
+    """Where remedies are sought: the state of the largest growth rate along the engagement
+    (``frame``, at the worst speed and direction), if it eeks; else the operating point.
+    It is the operating point unless a partial engagement grows faster."""
+    unst = frame.filter(pl.col("unstable") & pl.col("sigma_max").is_not_nan())
+    if unst.height == 0:
         return model, "the operating point"
-    worst = frame.filter(pl.col("unstable")).sort("sigma_max", descending=True).row(0, named=True)
+    worst = unst.sort("sigma_max", descending=True).row(0, named=True)
+    if worst["level"] >= 1.0 or (
+        is_unstable(model) and float(eekrs.eigen(model)["sigma"].max()) >= worst["sigma_max"]
+    ):
+        return model, "the operating point"
     return model.replace(k_c=worst["k_c"], gamma=worst["gamma"]), (
         f"the worst engagement level ({100 * worst['level']:.0f} % of the operating point)"
     )
@@ -253,29 +252,35 @@ def remedy_engagement(
             )
             out.append(not bool(ev["unstable"].any()))
         else:
-            fr, _ = engagement(target, cushion, clamp_load, n=n, start=start)
+            try:
+                fr, _ = engagement(target, cushion, clamp_load, n=n, start=start)
+            except DesignError:  # the cushion cannot give the new gamma: not checked
+                out.append(None)
+                continue
             out.append(not bool(fr["unstable"].any()))
     return out
 
 
 def rerank(rem: pl.DataFrame) -> pl.DataFrame:
-    """Feasible first, then those that also hold along the engagement, then the smallest
-    change; rows without a crossing last."""
+    """Feasible first, then those that also hold over the whole speed range and along the
+    engagement, then the smallest change; rows without a crossing last."""
     key = pl.DataFrame(
         {
             "a": rem["critical"].is_null(),
             "b": ~rem["feasible"],
+            "s": rem["speed_ok"].eq(False).fill_null(False),
             "c": rem["engagement_ok"].eq(False).fill_null(False),
             "d": rem["distance"].fill_null(0.0),
             "i": range(rem.height),
         }
-    ).sort(["a", "b", "c", "d", "i"])["i"]
+    ).sort(["a", "b", "s", "c", "d", "i"])["i"]
     out = rem[key.to_list()]
     return out.with_columns(pl.Series("rank", range(1, out.height + 1), pl.Int64))
 
 
 def _log_axis(model: Any, p: str) -> bool:
-    return kind_of(model).param(p).dimension in ("stiffness", "density", "inertia", "mass")
+    dims = ("stiffness", "density", "inertia", "mass", "pressure")
+    return kind_of(model).param(p).dimension in dims
 
 
 def map_axes(
@@ -287,7 +292,7 @@ def map_axes(
     order = singles.sort("distance")["parameter"].unique(maintain_order=True).to_list()
     pref = [p for p in order if p in allowed]
     names = pref if len(pref) >= 2 else order
-    for fallback in ("mu", "k_f", "k_c", "l"):
+    for fallback in kind_of(model).levers:
         if len(names) >= 2:
             break
         if fallback not in names:
@@ -306,6 +311,7 @@ def _axis_values(
     pts += [c for c in crit.to_list() if c is not None and 0.25 * x <= c <= 4 * x]
     lo, hi = min(pts) / 1.05, max(pts) * 1.05
     lo = max(lo, 1e-12) if kind_of(model).param(p).lo_inclusive else lo
+    hi = min(hi, kind_of(model).lever_bound(p) * (1 - 1e-9))
     return np.geomspace(lo, hi, n) if _log_axis(model, p) else np.linspace(lo, hi, n)
 
 
@@ -321,7 +327,7 @@ def stability_grid(
     px, py = names
     xs = _axis_values(model, px, rem, allowed, n)
     ys = _axis_values(model, py, rem, allowed, n)
-    base = {k: float(v) for k, v in model.to_dict().items() if v is not None}
+    base = numeric(model)
     gx, gy = np.meshgrid(xs, ys, indexing="ij")
     ok = np.broadcast_to(np.asarray(kind_of(model).valid({**base, px: gx, py: gy})), gx.shape)
     if ok.all():
@@ -339,7 +345,9 @@ def tornado_point(
 ) -> tuple[Any, str]:
     """Where growth rates mean something: the design if it eeks (or is damped), else just
     past its nearest margin (undamped and stable, every sigma is 0)."""
-    if is_unstable(model) or model.alpha != 0 or model.beta != 0:
+    ev = eekrs.eigen(model)
+    lam = np.abs(ev["sigma"].to_numpy() + 2j * math.pi * ev["f_hz"].to_numpy())
+    if is_unstable(model) or kind_of(model).damped(model) or ev["sigma"].abs().max() > 1e-6 * lam.max():
         return model, "the design point"
     near = rem.filter(pl.col("critical").is_not_null() & (pl.col("kind") == "single")).sort(
         "distance"
@@ -449,7 +457,7 @@ def p_eek_remedies(
 
         def prob(f: float, m: int, p: str = p, x: float = x) -> float:
             point = model.replace(**{p: x * f})
-            if not np.all(kind.valid({**point.to_dict(), p: x * f})):
+            if not np.all(kind.valid({**numeric(point), p: x * f})):
                 raise eekrs.InvalidParameterError("constraint")
             tol = {k: (_shifted(v, f) if k == p else v) for k, v in tolerances.items()}
             return monte_carlo(point, tol, m, seed)[0]

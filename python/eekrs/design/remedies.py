@@ -1,7 +1,7 @@
 """Design changes that remove the eek (or, for a stable design, how far it is from eeking).
 
-For each design lever ``p`` (``mu, k_f, k_c, gamma, r_i, r_o, l, rho``, and ``alpha``/``beta``
-when non-zero) the stability flag is sampled geometrically from the current value ``x``
+For each design lever ``p`` (the kind's ``levers``, e.g. ``mu, k_f, k_c, gamma, r_i, r_o, l,
+rho`` of the lumped model, and damping when non-zero) the stability flag is sampled geometrically from the current value ``x``
 outwards in both directions, to ``x * span`` and ``x / span`` or the allowed bound if that
 is further (and never across a model constraint such as ``r_i < r_o``). The first sample
 whose flag differs from the design's brackets the nearest boundary that way; the boundary
@@ -29,12 +29,14 @@ import numpy as np
 import polars as pl
 
 import eekrs
+from eekrs.design.kinds import numeric
 from eekrs.design.schema import DesignError, kind_of
 
-__all__ = ["COLUMNS", "is_unstable", "remedies"]
+__all__ = ["COLUMNS", "is_unstable", "remedies", "side"]
 
 STEP = 1e-3  # "just past the boundary": this relative step beyond the critical value
 CHECK = 1e-6  # the boundary is verified at critical * (1 -/+ CHECK)
+PAIR_LEVERS = 4  # pairs are tried among this many allowed levers
 
 COLUMNS: dict[str, Any] = {
     "rank": pl.Int64,
@@ -75,6 +77,23 @@ def is_unstable(model: Any) -> bool:
     return bool(lam.real[k] > eekrs.STABILITY_RTOL * abs(lam[k]))
 
 
+def side(model: Any) -> bool:
+    """Which side of a boundary ``model`` is on (True: unstable), for the +/-1e-6 checks.
+
+    The kernel's flag :func:`is_unstable`, except inside its tolerance band
+    ``|sigma_max| <= STABILITY_RTOL |lambda|`` of a damped model: a damped root crosses the
+    axis linearly, so within 1e-6 relative of the boundary ``sigma_max`` may be smaller than
+    the band, and there its sign decides. (An undamped model's roots sit on the axis, where
+    the sign of ``sigma`` is round-off; there the flag decides.)
+    """
+    lam = _roots(model)
+    k = int(np.argmax(lam.real))
+    s, band = float(lam.real[k]), eekrs.STABILITY_RTOL * abs(lam[k])
+    if abs(s) <= band and kind_of(model).damped(model):
+        return s > 0
+    return s > band
+
+
 def _eek_frequency(model: Any) -> float:
     lam = _roots(model)
     return float(lam[int(np.argmax(lam.real))].imag / (2 * np.pi))
@@ -110,9 +129,9 @@ def _samples(model: Any, p: str, end: float, n: int) -> np.ndarray:
     # geometric from a non-zero value; linear from zero (damping a design has none of)
     xs = np.geomspace(x, end, n) if x > 0 else np.linspace(x, end, n)
     kind = kind_of(model)
-    cols: dict[str, Any] = {q: float(v) for q, v in model.to_dict().items() if v is not None}
+    cols: dict[str, Any] = numeric(model)
     cols[p] = xs
-    ok = np.broadcast_to(np.asarray(kind.valid(cols)), xs.shape)
+    ok = np.broadcast_to(np.asarray(kind.valid(cols)), xs.shape) & (xs < kind.lever_bound(p))
     if not ok.all():
         xs = xs[: int(np.argmin(ok))]
     return xs
@@ -146,8 +165,8 @@ def _crossing(model: Any, p: str, a: float, b: float, unstable0: bool) -> float:
 
 
 def _verified(model: Any, p: str, crit: float, sign: int, unstable0: bool) -> bool:
-    near = is_unstable(model.replace(**{p: crit * (1 - CHECK) ** sign}))
-    far = is_unstable(model.replace(**{p: crit * (1 + CHECK) ** sign}))
+    near = side(model.replace(**{p: crit * (1 - CHECK) ** sign}))
+    far = side(model.replace(**{p: crit * (1 + CHECK) ** sign}))
     return near == unstable0 and far != unstable0
 
 
@@ -218,14 +237,29 @@ def _single(
     )
 
 
+def _influence(model: Any, p: str, allowed: Mapping[str, Any]) -> float:
+    """``|d sigma / d ln p|`` of the least stable mode over the allowed range's scale (a
+    lever at 0 over its allowed upper bound)."""
+    s = eekrs.sensitivity(model, p)
+    k = int(np.argmax(s["sigma"].to_numpy()))
+    x = float(getattr(model, p)) or float(allowed[p][1])
+    return abs(float(s["dsigma"][k]) * x)
+
+
 def _pair(
-    model: Any, p: str, q: str, allowed: Mapping[str, Any], n_pair: int, f0: float
+    model: Any,
+    p: str,
+    q: str,
+    allowed: Mapping[str, Any],
+    n_pair: int,
+    f0: float,
+    n_pair_scan: int = 24,
 ) -> dict[str, Any] | None:
     """The smallest combined change that stabilises: ``p``'s boundary along ``q``'s range."""
     p0, q0 = float(getattr(model, p)), float(getattr(model, q))
     (plo, phi), (qlo, qhi) = allowed[p], allowed[q]
     kind = kind_of(model)
-    base = {k: float(v) for k, v in model.to_dict().items() if v is not None}
+    base = numeric(model)
     corners = {**base, p: np.array([plo, plo, phi, phi]), q: np.array([qlo, qhi, qlo, qhi])}
     if not np.all(kind.valid(corners)):
         return None
@@ -233,7 +267,7 @@ def _pair(
     def best(qs: np.ndarray) -> tuple[float, float, float, int] | None:
         found: list[tuple[float, float, float, int]] = []
         for sign, start in ((1, phi), (-1, plo)):
-            b = eekrs.boundary(model, p, (start, p0), log=True, n_scan=24, **{q: qs})
+            b = eekrs.boundary(model, p, (start, p0), log=True, n_scan=n_pair_scan, **{q: qs})
             for qv, pc in zip(qs, b[f"{p}_crit"].to_numpy(), strict=True):
                 if np.isfinite(pc) and pc != start:
                     d = math.hypot(math.log(pc / p0), math.log(qv / q0))
@@ -310,7 +344,9 @@ def remedies(
         Pairs of allowed parameters, with ``"auto"`` only when the design eeks and no single
         parameter is feasible.
     n_pair : int
-        Samples of the second parameter's allowed axis.
+        Samples of the second parameter's allowed axis (the boundary along it is scanned
+        with ``n_scan / 2`` samples, 8 to 24). Pairs are tried among the
+        :data:`PAIR_LEVERS` (4) allowed levers with the largest ``|d sigma / d ln p|``.
 
     Returns
     -------
@@ -361,8 +397,11 @@ def remedies(
     )
     if want_pairs and allowed and unstable0:
         names = [p for p in _levers(model, allowed) if p in allowed]
+        # the PAIR_LEVERS most influential allowed levers, so the work stays C(4, 2) = 6
+        # pairs however many levers are allowed
+        names = sorted(names, key=lambda p: -_influence(model, p, allowed))[:PAIR_LEVERS]
         for p, q in itertools.combinations(names, 2):
-            r = _pair(model, p, q, allowed, n_pair, f0)
+            r = _pair(model, p, q, allowed, n_pair, f0, max(8, min(24, n_scan // 2)))
             if r is not None:
                 rows.append(r)
     rows.sort(key=lambda r: (r["critical"] is None, not r["feasible"], r["distance"] or 0.0))

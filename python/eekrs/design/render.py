@@ -10,6 +10,12 @@ import polars as pl
 
 from eekrs.design.schema import kind_of
 
+
+def speed_bands(sp: dict[str, Any]) -> str:
+    from eekrs.design.report import speed_bands as bands
+
+    return bands(sp)
+
 __all__ = ["html_page", "markdown", "remedy_lines"]
 
 CSS = """
@@ -85,6 +91,8 @@ def remedy_lines(model: Any, rem: pl.DataFrame, n: int = 5) -> list[str]:
         s += f"; then sigma_max = {row['sigma_max']:.3g} 1/s at {row['f_hz']:.1f} Hz"
         if row.get("engagement_ok") is False:
             s += "; still eeks during engagement"
+        if row.get("speed_ok") is False:
+            s += f"; still eeks at {row['speed_eeks']}"
         lines.append(s)
     return lines
 
@@ -133,6 +141,55 @@ def _checked(v: bool | None) -> str:
     return "" if v is None else ("yes" if v else "NO")
 
 
+def _speed_cell(row: dict[str, Any]) -> str:
+    if row.get("speed_ok") is None:
+        return ""
+    return "yes" if row["speed_ok"] else f"NO: eeks {row['speed_eeks']}"
+
+
+def _speed_html(s: dict[str, Any], figs: dict[str, bytes]) -> str:
+    sp = s["speed"]
+    lo, hi = sp["range_rpm"]
+    dirs = " and ".join(sp["directions"])
+    w = sp["worst"]
+    if sp["n"] == 1:
+        head = (
+            f"<p>One speed, {lo:.0f} rpm, {_e(dirs)}: no speed range given "
+            "(<code>[operating] speed = [lo, hi]</code> checks one).</p>"
+        )
+    else:
+        head = (
+            f"<p>{sp['n']} speeds from {lo:.0f} to {hi:.0f} rpm, {_e(dirs)}, at full "
+            "engagement; the critical speeds are root-found between neighbouring speeds and "
+            "checked by eigen at 1e-6 relative.</p>"
+        )
+    verdict = (
+        "<b>Unstable bands: " + _e(speed_bands(sp)) + "</b>"
+        if sp["bands"]
+        else "<b>Stable at every checked speed.</b>"
+    )
+    rows = "".join(
+        f"<tr><td class=l>{_e(c['direction'])}</td><td>{c['rpm']:.2f}</td>"
+        f"<td>{c['omega']:.5g}</td><td class=l>{'onset (eeks above)' if c['onset'] else 'end (eeks below)'}"
+        f"</td><td class=l>{'yes' if c['verified'] else 'NO'}</td></tr>"
+        for c in sp["critical_speeds"]
+    )
+    table = (
+        "<table><tr><th class=l>direction</th><th>critical speed [rpm]</th><th>omega [rad/s]"
+        "</th><th class=l>kind</th><th class=l>boundary checked</th></tr>" + rows + "</table>"
+        if rows
+        else ""
+    )
+    worst = (
+        f"<p>Worst state (largest sigma_max): {_e(w['direction'])} at {w['rpm']:.0f} rpm, "
+        f"sigma_max = {w['sigma_max']:+.4g} 1/s at {w['f_hz']:.1f} Hz. The modes, the "
+        "engagement, the remedies, the map, the tornado, the animation and P(eek) are taken "
+        "there.</p>"
+    )
+    img = _img(figs["speed.png"], "image/png", "speed range") if "speed.png" in figs else ""
+    return head + f"<p>{verdict}</p>" + table + worst + img
+
+
 def _remedies_html(model: Any, rem: pl.DataFrame) -> str:
     """Remedies (greyed when outside [allowed]) or margins (whether the drift that makes
     the design eek is within what [allowed] lets it change)."""
@@ -151,7 +208,12 @@ def _remedies_html(model: Any, rem: pl.DataFrame) -> str:
             if row["allowed_lo"] is None
             else f"{_value(model, p, row['allowed_lo'])} .. {_value(model, p, row['allowed_hi'])}"
         )
-        eng = "" if margins else f"<td class=l>{_checked(row['engagement_ok'])}</td>"
+        eng = (
+            ""
+            if margins
+            else f"<td class=l>{_checked(row['engagement_ok'])}</td>"
+            f"<td class=l>{_e(_speed_cell(row))}</td>"
+        )
         rows.append(
             f"<tr{cls}><td>{row['rank']}</td><td class=l>{_e(_change(row))}</td>"
             f"<td>{_e(_value(model, p, row['current']))}</td>"
@@ -162,7 +224,12 @@ def _remedies_html(model: Any, rem: pl.DataFrame) -> str:
             f"<td class=l>{_checked(row['verified'])}</td>{eng}</tr>"
         )
     head = "<th class=l>within [allowed]</th>" if margins else "<th class=l>feasible</th>"
-    tail = "" if margins else "<th class=l>stable along the engagement</th>"
+    tail = (
+        ""
+        if margins
+        else "<th class=l>stable along the engagement</th>"
+        "<th class=l>stable over the speed range</th>"
+    )
     return (
         "<table><tr><th>rank</th><th class=l>change</th><th>current</th><th>critical</th>"
         f"<th>second parameter</th><th>allowed</th>{head}"
@@ -243,6 +310,16 @@ def html_page(
         if v["at_operating_point"]
         else f"the pair that coalesces at {_e(s['tornado']['at'])}"
     )
+    lo, hi = s["operating"]["speed_rpm"]
+    speed = f"{lo:.0f} rpm" if lo == hi else f"{lo:.0f} to {hi:.0f} rpm"
+    worst_note = " (the worst of the checked range)" if s["speed"]["n"] > 1 or len(
+        s["speed"]["directions"]
+    ) > 1 else ""
+    anim_note = (
+        ": the displacement w(r, theta) of the plate's two modes"
+        if d["model"] == "plate"
+        else ""
+    )
     cl = s["operating"]["clamp_load"]
     load = "-" if cl is None else f"{cl / 1e3:.4g} kN"
     derived = ", ".join(f"{k} = {val:.5g}" for k, val in d["derived"].items())
@@ -252,21 +329,23 @@ def html_page(
 design file: {_e(d["source"] or "-")} &middot;
 model: {_e(d["model"])} &middot; eekrs {_e(s["eekrs_version"])}</p>
 <div class="verdict {cls}"><b>{_e(v["message"])}</b><br>
-Least stable mode at the operating point: mode {v["mode"]}, {v["f_hz"]:.2f} Hz,
+Least stable mode at full engagement, {_e(v["worst_direction"])} at
+{v["worst_speed_rpm"]:.0f} rpm{worst_note}: mode {v["mode"]}, {v["f_hz"]:.2f} Hz,
 sigma = {v["sigma_max"]:+.4g} 1/s, zeta = {100 * v["zeta"]:+.4f} %.
 Exit status {v["exit_status"]}.</div>
 <h2>Operating point</h2>
 {_params_table(model)}
 <p class=small>Derived: {_e(derived)} (SI). Clamp load:
-{_e(load)}.
-Speed: {_e(s["speed"])}.</p>
-<h2>Modes at the operating point</h2>
+{_e(load)}. Speed: {_e(speed)}, direction: {_e(s["operating"]["direction"])}.</p>
+<h2>Modes at the operating point ({_e(v["worst_direction"])}, {v["worst_speed_rpm"]:.0f} rpm)</h2>
 {_modes_html(r["modes"])}
 <p class=small>zeta = -sigma/|lambda| (negative: the mode grows). Shares compare the
 displacement at the contact radius (tilts times r).</p>
 <h2>Along the engagement</h2>
 <p>{eng_text}</p>
 {_img(figs["engagement.png"], "image/png", "engagement")}
+<h2>Over the speed range</h2>
+{_speed_html(s, figs)}
 <h2>{"Remedies" if _eeks(r) else "Margins"}</h2>
 <p>{rem_intro} "sigma_max/f there" are taken just past the boundary (inside [allowed]).
 "boundary checked": stable on one side and unstable on the other at 1e-6 relative (eigen).</p>
@@ -280,7 +359,7 @@ triangles (inside [allowed]) and crosses (outside): single-parameter boundaries.
 <p>d sigma_max / d ln p at {_e(s["tornado"]["at"])}.</p>
 {_img(figs["tornado.png"], "image/png", "tornado")}
 <h2>Mode animation</h2>
-<p>One period of {gif_note}, seen from the disc.</p>
+<p>One period of {gif_note}, seen from the disc{anim_note}.</p>
 {_img(r["gif"], "image/gif", "mode animation")}
 <h2>Scatter: probability of eek</h2>
 {p_html}
@@ -326,16 +405,35 @@ def markdown(model: Any, s: dict[str, Any], r: dict[str, Any], mc: dict[str, Any
         )
     else:
         lines.append("Stable over the checked engagement.")
+    sp = s["speed"]
+    lines += ["", "![engagement](engagement.png)", "", "## Speed range", ""]
+    lo, hi = sp["range_rpm"]
+    lines.append(
+        f"{sp['n']} speed(s), {lo:.0f} to {hi:.0f} rpm, {' and '.join(sp['directions'])}: "
+        + (f"unstable bands {speed_bands(sp)}." if sp["bands"] else "stable at every speed.")
+    )
+    for c in sp["critical_speeds"]:
+        lines.append(
+            f"- critical speed {c['direction']} {c['rpm']:.2f} rpm "
+            f"({'onset' if c['onset'] else 'end'}; checked: {'yes' if c['verified'] else 'NO'})"
+        )
+    w = sp["worst"]
     lines += [
         "",
-        "![engagement](engagement.png)",
+        f"Worst state: {w['direction']} at {w['rpm']:.0f} rpm, sigma_max = "
+        f"{w['sigma_max']:+.4g} 1/s at {w['f_hz']:.1f} Hz (the rest of the check is there).",
+    ]
+    if sp["n"] > 1:
+        lines += ["", "![speed](speed.png)"]
+    lines += [
         "",
         "## Remedies" if _eeks(r) else "## Margins",
         "",
         f"Sought at {v['remedies_at']}.",
         "",
-        "| rank | change | critical | feasible | sigma_max there | f there [Hz] | engagement |",
-        "|---|---|---|---|---|---|---|",
+        "| rank | change | critical | feasible | sigma_max there | f there [Hz] | engagement "
+        "| speed range |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for row in r["remedies"].iter_rows(named=True):
         crit = _value(model, row["parameter"], row["critical"])
@@ -344,7 +442,8 @@ def markdown(model: Any, s: dict[str, Any], r: dict[str, Any], mc: dict[str, Any
         lines.append(
             f"| {row['rank']} | {_change(row)} | {crit} | "
             f"{'yes' if row['feasible'] else 'no'} | {_num(row['sigma_max'], '.3g')} | "
-            f"{_num(row['f_hz'], '.1f')} | {_checked(row['engagement_ok'])} |"
+            f"{_num(row['f_hz'], '.1f')} | {_checked(row['engagement_ok'])} | "
+            f"{_speed_cell(row)} |"
         )
     lines += [
         "",

@@ -25,10 +25,11 @@ import eekrs
 from eekrs.design import analysis
 from eekrs.design.remedies import is_unstable, remedies
 from eekrs.design.schema import DesignError, deflection_for_load, kind_of, parse_options
+from eekrs.design.speed import RPM, campbell_data, speed_check, speed_scan
 
 __all__ = ["SCHEMA_PATH", "SCHEMA_VERSION", "fmt", "report"]
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 SCHEMA_PATH = Path(__file__).with_name("summary.schema.json")
 # dimension -> (unit shown in the report, its size in SI)
 DISPLAY: dict[str, tuple[str, float]] = {
@@ -42,8 +43,12 @@ DISPLAY: dict[str, tuple[str, float]] = {
     "inertia": ("kg m^2", 1.0),
     "mass": ("kg", 1.0),
     "angle": ("mrad", 1e-3),
+    "pressure": ("GPa", 1e9),
+    "frequency": ("Hz", 1.0),
+    "speed": ("rpm", 1 / RPM),
 }
 STEPS = (
+    "speed",
     "modes",
     "engagement",
     "remedies",
@@ -55,9 +60,13 @@ STEPS = (
 )
 
 
-def fmt(model: Any, name: str, value: float | None, digits: int = 4) -> str:
+def fmt(model: Any, name: str, value: Any, digits: int = 4) -> str:
     """``value`` of parameter ``name`` in the report's unit: ``fmt(g, "k_f", 33.1e6)`` is
     ``"33.1 MN/m"``."""
+    if isinstance(value, str | tuple | list | int) and not isinstance(value, bool | float):
+        if isinstance(value, tuple | list):
+            return "[" + ", ".join("none" if v is None else f"{v:.4g}" for v in value) + "]"
+        return str(value)
     if value is None or not math.isfinite(value):
         return "-"
     unit, size = DISPLAY[kind_of(model).param(name).dimension]
@@ -173,6 +182,61 @@ def _engagement_figure(
     ax_s.set_ylabel(r"$\sigma_{max}$ [1/s]  (> 0: eek)")
     ax_s.set_title("Growth rate along the engagement", fontsize=9)
     ax_s.legend(fontsize=8, loc="upper left")
+    return fig
+
+
+def _speed_figure(frame: pl.DataFrame, info: dict[str, Any], camp: pl.DataFrame) -> Any:
+    """Top: ``sigma_max`` against the speed per direction, the unstable bands shaded and the
+    critical speeds marked. Bottom: the Campbell diagram of the worst direction, clipped to
+    the modes up to 1.6 times the highest eek frequency."""
+    from matplotlib.figure import Figure
+
+    from eekrs.plot import campbell
+
+    fig = Figure(figsize=(9.0, 8.4), layout="constrained")
+    ax_s, ax_c = fig.subplots(2, 1, height_ratios=(1, 1.5))
+    colors = {"drive": "tab:blue", "coast": "tab:orange"}
+    for d in info["directions"]:
+        sub = frame.filter(pl.col("direction") == d)
+        ax_s.plot(sub["rpm"], sub["sigma_max"], "-", color=colors[d], lw=1.6, label=d)
+    for b in info["bands"]:
+        ax_s.axvspan(b["from_rpm"], b["to_rpm"], color=colors[b["direction"]], alpha=0.12)
+    for c in info["critical_speeds"]:
+        ax_s.axvline(c["rpm"], color=colors[c["direction"]], ls="--", lw=1.0)
+        ax_s.annotate(
+            f"{c['rpm']:.0f}",
+            (c["rpm"], 0),
+            xytext=(3, 4),
+            textcoords="offset points",
+            fontsize=8,
+            color=colors[c["direction"]],
+        )
+    w = info["worst"]
+    ax_s.plot([w["rpm"]], [w["sigma_max"]], "k*", ms=11, label=f"worst: {w['direction']}")
+    ax_s.axhline(0, color="0.4", lw=0.8)
+    ax_s.set_xlabel("plate speed [rpm]")
+    ax_s.set_ylabel(r"$\sigma_{max}$ [1/s]  (> 0: eek)")
+    ax_s.set_title(
+        "Growth rate over the speed range (shaded: unstable; dashed: critical speeds [rpm])",
+        fontsize=9,
+    )
+    ax_s.legend(fontsize=8, loc="best")
+    ax_s.grid(alpha=0.3)
+    eeks = frame.filter(pl.col("unstable"))
+    f_eek = float((eeks if eeks.height else frame)["f_hz_at_max"].max() or 0.0)
+    sub = camp.filter(pl.col("direction") == w["direction"])
+    fmax = 1.6 * f_eek if f_eek > 0 else None
+    if fmax is not None:
+        keep = sub.group_by("mode").agg(pl.col("f_hz").min()).filter(pl.col("f_hz") < fmax)
+        sub = sub.filter(pl.col("mode").is_in(keep["mode"].implode()))
+    campbell(
+        sub,
+        orders=(),
+        fmax=fmax,
+        title=f"Campbell diagram, {w['direction']} (colour: damping ratio; red: unstable)",
+        ax=ax_c,
+    )
+    ax_c.title.set_fontsize(9)
     return fig
 
 
@@ -298,6 +362,43 @@ def _mc_figure(
 # -- the report ----------------------------------------------------------------------------
 
 
+def _changes(row: Mapping[str, Any]) -> dict[str, float]:
+    out = {row["parameter"]: row["target"]}
+    if row["parameter2"] is not None:
+        out[row["parameter2"]] = row["target2"]
+    return out
+
+
+def _range_text(sp: Mapping[str, Any]) -> str:
+    lo, hi = sp["range_rpm"]
+    return f"{lo:.0f} rpm" if sp["n"] == 1 else f"{lo:.0f}-{hi:.0f} rpm"
+
+
+def speed_bands(sp: Mapping[str, Any]) -> str:
+    """``"drive 83-1504 rpm, 1800-3000 rpm; coast 74-3000 rpm"``: the unstable bands."""
+    parts = []
+    for d in sp["directions"]:
+        runs = [
+            f"{b['from_rpm']:.0f}-{b['to_rpm']:.0f} rpm"
+            for b in sp["bands"]
+            if b["direction"] == d
+        ]
+        if runs:
+            parts.append(f"{d} " + ", ".join(runs))
+    return "; ".join(parts)
+
+
+def _at_full(model: Any, at: Any, changes: dict[str, float]) -> dict[str, float]:
+    """A remedy found at an engagement level, carried to full engagement: ``k_c`` and
+    ``gamma`` (which the engagement sets) by the same ratio, the rest as they are."""
+    if at is model:
+        return changes
+    return {
+        p: float(getattr(model, p)) * v / float(getattr(at, p)) if p in ("k_c", "gamma") else v
+        for p, v in changes.items()
+    }
+
+
 def _check_out(out: Path) -> None:
     if out.exists() and not out.is_dir():
         raise DesignError(f"--out {out}: exists and is not a directory")
@@ -331,6 +432,8 @@ def report(
     allowed: Mapping[str, Any] | None = None,
     tolerances: Mapping[str, Any] | None = None,
     check: Mapping[str, Any] | None = None,
+    speed: Any = None,
+    direction: str | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """Check a design and write its report into the directory ``out``.
@@ -338,8 +441,13 @@ def report(
     Takes the ``(model, options)`` of :func:`eekrs.design.load_design`
     (``report(model, out, **options)``), or the same options by hand: ``allowed`` as
     ``{name: (lo, hi)}``, ``tolerances`` as ``{name: {"dist": "normal", "sd": ...}}``, ``check``
-    as the ``[check]`` table (numbers in SI or quantity strings, as in a design file).
-    ``progress`` is called with the name of each finished step.
+    as the ``[check]`` table (numbers in SI or quantity strings, as in a design file),
+    ``speed`` as a speed or a range ``(lo, hi)`` (rad/s or ``"3000 rpm"``; default the
+    model's ``omega``) and ``direction`` as ``"drive"``, ``"coast"`` or ``"both"`` (default
+    the model's ``slip``). The speed range is checked at full engagement; everything else
+    (modes, engagement, remedies, map, tornado, animation, P(eek)) at its worst state, the
+    speed and direction with the largest ``sigma_max``, and every remedy is then checked
+    over the whole range. ``progress`` is called with the name of each finished step.
 
     ``out`` is replaced as a whole when the report is complete; an existing non-empty
     directory that is not an eekrs report is refused.
@@ -363,7 +471,14 @@ def report(
     (True, 1)
     """
     kind = kind_of(model)
-    opts = parse_options(model, allowed=allowed, tolerances=tolerances, check=check)
+    opts = parse_options(
+        model,
+        allowed=allowed,
+        tolerances=tolerances,
+        check=check,
+        speed=speed,
+        direction=direction,
+    )
     allowed_si, tol, chk = opts["allowed"], opts["tolerances"], opts["check"]
     out = Path(out)
     _check_out(out)
@@ -371,6 +486,14 @@ def report(
         clamp_load = float(cushion.load(cushion.deflection_at(model.k_c)))
     step = progress or (lambda label: None)
     r: dict[str, Any] = {"reference": reference}
+    given = model
+    speed_si, direction = opts["speed"], opts["direction"]
+    r["speed"], r["speed_info"] = speed_scan(given, speed_si, direction, chk["n_speed"])
+    r["campbell"] = campbell_data(given, speed_si, direction, chk["n_speed"])
+    worst = r["speed_info"]["worst"]
+    # the rest of the check is at the worst state of the speed range (largest sigma_max)
+    model = given.replace(omega=worst["omega"], slip=worst["slip"])
+    step("speed")
 
     r["modes"] = analysis.modes_table(model)
     step("modes")
@@ -386,6 +509,7 @@ def report(
         n_scan=chk["n_scan"],
         directions="both",
         pairs=chk["pairs"],
+        n_pair=chk["n_pair"],
     )
     ok = analysis.remedy_engagement(
         model,
@@ -397,7 +521,24 @@ def report(
         n=chk["n_engagement"],
         start=chk["engagement_from"],
     )
-    r["remedies"] = analysis.rerank(rem.with_columns(pl.Series("engagement_ok", ok, pl.Boolean)))
+    spd = [
+        (None, None)
+        if row["role"] != "remedy" or row["critical"] is None
+        else speed_check(
+            model.replace(**_at_full(model, r["at"], _changes(row))),
+            speed_si,
+            direction,
+            chk["n_speed"],
+        )
+        for row in rem.iter_rows(named=True)
+    ]
+    r["remedies"] = analysis.rerank(
+        rem.with_columns(
+            pl.Series("engagement_ok", ok, pl.Boolean),
+            pl.Series("speed_ok", [a for a, _ in spd], pl.Boolean),
+            pl.Series("speed_eeks", [b for _, b in spd], pl.String),
+        )
+    )
     step("remedies")
     names = analysis.map_axes(r["at"], r["remedies"], allowed_si)
     r["map"], logs = analysis.stability_grid(r["at"], names, r["remedies"], allowed_si, chk["grid"])
@@ -411,9 +552,7 @@ def report(
     try:
         with tempfile.TemporaryDirectory() as scratch:
             gif = Path(scratch) / "mode.gif"
-            from eekrs.plot import animate
-
-            animate(point, gif, frames=chk["frames"], fps=12)
+            kind.animate(point, gif, chk["frames"])
             r["gif"] = gif.read_bytes()
         r["mode_frame"], _ = eekrs.modes(point)
         step("animation")
@@ -442,7 +581,10 @@ def report(
         }
         if mc is not None:
             figs["p_eek.png"] = _png(_mc_figure(model, mc["samples"], list(tol), mc["p"], mc["ci"]))
+        if r["speed_info"]["n"] > 1:
+            figs["speed.png"] = _png(_speed_figure(r["speed"], r["speed_info"], r["campbell"]))
         summary = _summary(
+            given,
             model,
             kind.name,
             name,
@@ -465,7 +607,10 @@ def report(
             "map.parquet": r["map"],
             "tornado.parquet": r["tornado"],
             "mode_shapes.parquet": r["mode_frame"],
+            "speed.parquet": r["speed"],
         }
+        if r["campbell"].height:
+            data["campbell.parquet"] = r["campbell"]
         if mc is not None:
             data["p_eek.parquet"] = mc["samples"]
             if mc["remedies"] is not None:
@@ -492,6 +637,7 @@ def report(
 
 
 def _summary(
+    given: Any,
     model: Any,
     kind: str,
     name: str | None,
@@ -514,17 +660,23 @@ def _summary(
     on = r["eng_info"]["onset"]
     p_limit = chk["p_eek_limit"]
     p_eek_over = bool(mc is not None and p_limit is not None and mc["p"] > p_limit)
-    eek = bool(at_op or on["unstable"] or p_eek_over)
+    sp = r["speed_info"]
+    eek = bool(at_op or on["unstable"] or p_eek_over or sp["eek"])
     rem = r["remedies"]
     feasible = rem.filter(pl.col("feasible"))
     best = feasible.row(0, named=True) if feasible.height else None
+    state = f"{sp['worst']['direction']} at {sp['worst']['rpm']:.0f} rpm"
+    if sp["n"] > 1 or len(sp["directions"]) > 1:
+        state += " (the worst speed and direction of the range)"
     if eek:
         parts = []
         if at_op:
             parts.append(
-                f"unstable at the operating point: mode {top['mode']} at "
+                f"unstable at the operating point, {state}: mode {top['mode']} at "
                 f"{top['f_hz']:.1f} Hz grows at {top['sigma']:.3g} 1/s"
             )
+        if sp["n"] > 1 and sp["bands"]:
+            parts.append("over the speed range " + speed_bands(sp))
         if on["unstable"]:
             lvl = (
                 f"clamp load {on['clamp_load'] / 1e3:.3g} kN"
@@ -538,7 +690,10 @@ def _summary(
             parts.append(f"P(eek) = {mc['p']:.3f} > limit {p_limit}")  # type: ignore[index]
         message = "EEK predicted: " + "; ".join(parts)
     else:
-        message = "no eek in the checked range (operating point and engagement)"
+        message = (
+            "no eek in the checked range (operating point, engagement, "
+            f"{_range_text(sp)}, {'/'.join(sp['directions'])})"
+        )
     margins = [
         _clean(
             {
@@ -561,8 +716,8 @@ def _summary(
             "source": source,
             "reference": r["reference"],
             "model": kind,
-            "parameters": _clean({p: v for p, v in model.to_dict().items()}),
-            "derived": _clean(model.derived()),
+            "parameters": _clean({p: v for p, v in given.to_dict().items()}),
+            "derived": _clean(given.derived()),
         },
         "operating": _clean(
             {
@@ -572,6 +727,8 @@ def _summary(
                 "clamp_load": clamp_load,
                 "cushion": cushion.description if cushion is not None else None,
                 "tilt_rad": r["eng_info"]["tilt_rad"],
+                "speed_rpm": sp["range_rpm"],
+                "direction": "both" if len(sp["directions"]) > 1 else sp["directions"][0],
             }
         ),
         "verdict": _clean(
@@ -581,6 +738,9 @@ def _summary(
                 "message": message,
                 "at_operating_point": at_op,
                 "during_engagement": on["unstable"],
+                "over_speed_range": sp["eek"],
+                "worst_direction": sp["worst"]["direction"],
+                "worst_speed_rpm": sp["worst"]["rpm"],
                 "sigma_max": top["sigma"],
                 "f_hz": top["f_hz"],
                 "zeta": top["zeta"],
@@ -595,6 +755,7 @@ def _summary(
                     "change_pct": best["change_pct"],
                     "parameter2": best["parameter2"],
                     "critical2": best["critical2"],
+                    "speed_ok": best["speed_ok"],
                 },
             }
         ),
@@ -607,7 +768,17 @@ def _summary(
                 "lifted_levels": r["eng_info"]["lifted_levels"],
             }
         ),
-        "speed": "the lumped model has no speed dependence (constant mu at high slip speed)",
+        "speed": _clean(
+            {
+                "range_rpm": sp["range_rpm"],
+                "directions": sp["directions"],
+                "n": sp["n"],
+                "eek": sp["eek"],
+                "bands": sp["bands"],
+                "critical_speeds": sp["critical_speeds"],
+                "worst": {k: v for k, v in sp["worst"].items() if k != "slip"},
+            }
+        ),
         "modes": _clean(modes.to_dicts()),
         "remedies": _clean(rem.to_dicts()),
         "margins": margins if not at_op else [],

@@ -6,9 +6,11 @@ documents every key). Values are SI numbers or quantity strings (``"129.5 mm"``,
 :mod:`eekrs.design.units`). Every problem raises :class:`DesignError` with a one-line
 message naming the file, the table and key, the value and what is allowed.
 
-A new model kind (the spinning clutch, a continuous plate) is one new entry of
-:data:`MODEL_KINDS`: its parameters (name, dimension, meaning, default, lower bound), the
-design levers that remedies may change, the grid validity rule and the constructor.
+A model kind (``lumped``, ``plate``) is one entry of :data:`MODEL_KINDS`
+(:mod:`eekrs.design.kinds`): its parameters (name, dimension, meaning, default, bounds), the
+design levers that remedies may change, the grid validity rule, the constructor, and what
+the report draws of a mode. ``[operating]`` adds the speed range and the direction, which
+every kind shares (the model's ``omega`` and ``slip``).
 
 Examples
 --------
@@ -24,16 +26,16 @@ from __future__ import annotations
 import difflib
 import math
 import tomllib
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, cast
 
 import numpy as np
 
+from eekrs.design.kinds import MODEL_KINDS, ModelKind, Param
 from eekrs.design.units import SI_UNIT, UnitError, to_si, unit_list
 from eekrs.errors import InvalidParameterError
-from eekrs.models.clutch import Clutch
 from eekrs.models.cushion import Cushion
 
 __all__ = [
@@ -51,88 +53,6 @@ class DesignError(InvalidParameterError):
     """A design file (or report option) that cannot be used; the message is one line."""
 
 
-@dataclass(frozen=True)
-class Param:
-    """One model parameter as a design file writes it."""
-
-    name: str
-    dimension: str
-    meaning: str
-    default: float | None = None  # None and not optional: required
-    optional: bool = False  # may be absent with no default (a derived quantity)
-    lo: float = 0.0
-    lo_inclusive: bool = False
-
-    def describe(self) -> str:
-        unit = SI_UNIT[self.dimension]
-        return f"{self.meaning}, {self.dimension}" + (f" in {unit}" if unit else "")
-
-    def bound(self) -> str:
-        return f"{'>=' if self.lo_inclusive else '>'} {self.lo:g}"
-
-    def ok(self, v: float) -> bool:
-        return math.isfinite(v) and (v > self.lo or (self.lo_inclusive and v == self.lo))
-
-
-@dataclass(frozen=True)
-class ModelKind:
-    """An entry of :data:`MODEL_KINDS`: everything the design layer knows about a model."""
-
-    name: str
-    doc: str
-    type: type  # the model class its constructor returns
-    plate: tuple[Param, ...]  # the keys of [plate]
-    operating: tuple[Param, ...]  # model parameters in [operating] (k_c may come from a load)
-    levers: tuple[str, ...]  # what remedies, [allowed] and [tolerances] may name
-    build: Callable[[dict[str, float]], Any]
-    # mask of valid points of a grid {name: array}, for maps that cross a constraint
-    valid: Callable[[Mapping[str, Any]], Any] = field(default=lambda cols: True)
-
-    def param(self, name: str) -> Param:
-        return {p.name: p for p in (*self.plate, *self.operating)}[name]
-
-
-def _lumped_valid(cols: Mapping[str, Any]) -> Any:
-    if "r_i" in cols and "r_o" in cols:
-        return np.asarray(cols["r_i"]) < np.asarray(cols["r_o"])
-    return True
-
-
-MODEL_KINDS: dict[str, ModelKind] = {
-    "lumped": ModelKind(
-        name="lumped",
-        doc="the paper's 6-DOF lumped pressure plate (eekrs.Clutch), optionally Rayleigh-damped",
-        type=Clutch,
-        plate=(
-            Param("k_f", "stiffness", "plate bending stiffness between lumped masses"),
-            Param("gamma", "dimensionless", "cushion asymmetry k_yf/k_yr = gamma^2"),
-            Param("r_i", "length", "inner radius of the friction face", lo_inclusive=True),
-            Param("r_o", "length", "outer radius of the friction face"),
-            Param("l", "length", "half the plate thickness (friction moment arm)"),
-            Param("rho", "density", "plate density"),
-            Param("I_x", "inertia", "tilt inertia about x (default: from the annulus)", None, True),
-            Param("I_y", "inertia", "tilt inertia about y (default: from the annulus)", None, True),
-            Param(
-                "m_f", "mass", "lumped mass, a quarter of the plate (default: derived)", None, True
-            ),
-            Param("r", "length", "contact radius (default: sqrt((r_o^2+r_i^2)/2))", None, True),
-            Param(
-                "alpha", "rate", "Rayleigh damping C = alpha M + beta K_s", 0.0, lo_inclusive=True
-            ),
-            Param(
-                "beta", "time", "Rayleigh damping C = alpha M + beta K_s", 0.0, lo_inclusive=True
-            ),
-        ),
-        operating=(
-            Param("mu", "dimensionless", "friction coefficient", lo_inclusive=True),
-            Param("k_c", "stiffness", "total cushion stiffness at the operating point", None, True),
-        ),
-        levers=("mu", "k_f", "k_c", "gamma", "r_i", "r_o", "l", "rho", "alpha", "beta"),
-        build=lambda p: Clutch(**p),  # type: ignore[arg-type]  # scalar fields only
-        valid=_lumped_valid,
-    ),
-}
-
 CHECK_DEFAULTS: dict[str, Any] = {
     "n_samples": 20000,  # Monte Carlo samples for P(eek)
     "seed": 1,  # Monte Carlo seed
@@ -142,6 +62,8 @@ CHECK_DEFAULTS: dict[str, Any] = {
     "span": 4.0,  # remedies walk each parameter from x to x*span and x/span (and [allowed])
     "n_scan": 48,  # samples per direction of that walk
     "frames": 24,  # frames of the mode animation
+    "n_speed": 41,  # speeds of the speed range (with a range)
+    "n_pair": 25,  # samples of the second parameter's allowed axis for pairs
     "pairs": "auto",  # pairs: "auto" (when no single one is feasible), "always", "never"
     "p_eek_limit": None,  # with [tolerances]: P(eek) above this is an eek verdict (exit 1)
 }
@@ -154,6 +76,8 @@ _CHECK_TYPES: dict[str, tuple[type, ...]] = {
     "span": (float, int),
     "n_scan": (int,),
     "frames": (int,),
+    "n_speed": (int,),
+    "n_pair": (int,),
     "pairs": (str,),
     "p_eek_limit": (float, int),
 }
@@ -166,6 +90,8 @@ _CHECK_RANGES: dict[str, tuple[float, float]] = {
     "span": (1.01, 100.0),
     "n_scan": (4, 2000),
     "frames": (2, 240),
+    "n_speed": (3, 2001),
+    "n_pair": (3, 201),
     "p_eek_limit": (0.0, 1.0),
 }
 _KIND_WORD: dict[tuple[type, ...], str] = {
@@ -208,6 +134,28 @@ class _Ctx:
                 table, key, value, f"{p.meaning} must be finite and {p.bound()} {unit}".rstrip()
             )
         return v
+
+    def value(self, table: str, key: str, value: Any, p: Param) -> Any:
+        """A parameter of any :class:`Param` kind: quantity, integer, choice or ratios."""
+        if p.kind == "choice":
+            if value not in p.choices:
+                raise self.fail(table, key, value, f"one of {', '.join(p.choices)}")
+            return value
+        if p.kind == "int":
+            if isinstance(value, bool) or not isinstance(value, int) or not p.lo <= value <= p.hi:
+                raise self.fail(table, key, value, f"an integer {p.lo:g} .. {p.hi:g}")
+            return value
+        if p.kind == "ratios":
+            if not isinstance(value, list) or len(value) != p.size:
+                raise self.fail(
+                    table, key, value, f"a list of {p.size} numbers ('none': the uniform zeta)"
+                )
+            one = Param(p.name, p.dimension, p.meaning, lo=p.lo, lo_inclusive=True, hi=p.hi)
+            return tuple(
+                None if x == "none" else self.quantity(table, f"{key}[{i}]", x, one)
+                for i, x in enumerate(value)
+            )
+        return self.quantity(table, key, value, p)
 
 
 _NOVALUE = object()
@@ -287,25 +235,30 @@ def load_design(path: str | Path) -> tuple[Any, dict[str, Any]]:
             raise ctx.fail("model", k, mt[k], "must be a string")
     kind = MODEL_KINDS[kind_name]
 
-    params: dict[str, float] = {}
+    params: dict[str, Any] = {}
     plate = _table(ctx, doc, "plate", True)
     ctx.keys("plate", plate, tuple(p.name for p in kind.plate))
     for p in kind.plate:
         if p.name in plate:
-            params[p.name] = ctx.quantity("plate", p.name, plate[p.name], p)
+            params[p.name] = ctx.value("plate", p.name, plate[p.name], p)
         elif p.default is not None:
             params[p.name] = p.default
         elif not p.optional:
             raise ctx.fail("plate", p.name, _NOVALUE, f"missing ({p.describe()})")
 
     op = _table(ctx, doc, "operating", True)
-    op_keys = (*(p.name for p in kind.operating), "clamp_load")
+    op_keys = (*(p.name for p in kind.operating), "clamp_load", "speed", "direction")
     ctx.keys("operating", op, op_keys)
     for p in kind.operating:
         if p.name in op:
-            params[p.name] = ctx.quantity("operating", p.name, op[p.name], p)
+            params[p.name] = ctx.value("operating", p.name, op[p.name], p)
         elif not p.optional:
             raise ctx.fail("operating", p.name, _NOVALUE, f"missing ({p.describe()})")
+    speed = _speed(ctx, op.get("speed", 0.0))
+    direction = _direction(ctx, op.get("direction", "drive"))
+    # the model is the design at the low end of the speed range, in its first direction
+    params["omega"] = speed[0]
+    params["slip"] = -1.0 if direction == "coast" else 1.0
 
     cushion = _cushion(ctx, _table(ctx, doc, "cushion", False))
     clamp_load = _operating_load(ctx, op, params, cushion)
@@ -317,6 +270,8 @@ def load_design(path: str | Path) -> tuple[Any, dict[str, Any]]:
         "reference": mt.get("source", ""),
         "cushion": cushion,
         "clamp_load": clamp_load,
+        "speed": speed,
+        "direction": direction,
     }
     options.update(
         parse_options(
@@ -324,13 +279,43 @@ def load_design(path: str | Path) -> tuple[Any, dict[str, Any]]:
             allowed=_table(ctx, doc, "allowed", False),
             tolerances=_table(ctx, doc, "tolerances", False),
             check=_table(ctx, doc, "check", False),
+            speed=list(speed) if speed[0] != speed[1] else speed[0],
+            direction=direction,
             file=ctx.file,
         )
     )
     return model, options
 
 
-def _build(ctx: _Ctx, kind: ModelKind, params: dict[str, float]) -> Any:
+SPEED = Param("speed", "speed", "plate speed", lo_inclusive=True)
+DIRECTIONS = ("drive", "coast", "both")
+#: the sign of the slip (``Clutch.slip``, ``Plate.slip``) of each direction at omega >= 0
+SLIP = {"drive": (1.0,), "coast": (-1.0,), "both": (1.0, -1.0)}
+
+
+def _speed(ctx: _Ctx, value: Any) -> tuple[float, float]:
+    """``speed = "1500 rpm"`` (one speed) or ``["0 rpm", "3000 rpm"]`` (a range), in rad/s."""
+    if isinstance(value, list):
+        if len(value) != 2:
+            raise ctx.fail(
+                "operating", "speed", value, "a speed or a range [lo, hi] (rpm or rad/s)"
+            )
+        lo = ctx.quantity("operating", "speed", value[0], SPEED)
+        hi = ctx.quantity("operating", "speed", value[1], SPEED)
+        if not lo < hi:
+            raise ctx.fail("operating", "speed", value, "the range needs lo < hi")
+        return lo, hi
+    v = ctx.quantity("operating", "speed", value, SPEED)
+    return v, v
+
+
+def _direction(ctx: _Ctx, value: Any) -> str:
+    if value not in DIRECTIONS:
+        raise ctx.fail("operating", "direction", value, f"one of {', '.join(DIRECTIONS)}")
+    return str(value)
+
+
+def _build(ctx: _Ctx, kind: ModelKind, params: dict[str, Any]) -> Any:
     try:
         return kind.build(params)
     except InvalidParameterError as e:
@@ -465,10 +450,25 @@ def parse_options(
     allowed: Mapping[str, Any] | None = None,
     tolerances: Mapping[str, Any] | None = None,
     check: Mapping[str, Any] | None = None,
+    speed: Any = None,
+    direction: str | None = None,
     file: str = "report()",
 ) -> dict[str, Any]:
-    """``allowed``, ``tolerances`` and ``check`` as TOML writes them, validated, in SI."""
+    """``allowed``, ``tolerances``, ``check``, ``speed`` and ``direction`` as TOML writes
+    them, validated, in SI. ``speed`` is a speed or a range ``(lo, hi)`` (numbers in rad/s or
+    quantities such as ``"3000 rpm"``); by default the model's ``omega``. ``direction`` is
+    ``"drive"``, ``"coast"`` or ``"both"``; by default the model's (``slip`` +1: drive)."""
     ctx = _Ctx(file)
+    if speed is None:
+        w = float(model.omega)
+        speed_si = (w, w)
+    else:
+        if isinstance(speed, list | tuple) and len(speed) == 2 and speed[0] == speed[1]:
+            speed = speed[0]
+        speed_si = _speed(ctx, list(speed) if isinstance(speed, tuple) else speed)
+    if direction is None:
+        direction = "drive" if model.slip > 0 else "coast"
+    direction = _direction(ctx, direction)
     kind = kind_of(model)
     levers = kind.levers
     out_allowed: dict[str, tuple[float, float]] = {}
@@ -491,7 +491,7 @@ def parse_options(
     ctx.keys("tolerances", tolerances, levers)
     for name, spec in tolerances.items():
         out_tol[name] = _tolerance(ctx, kind.param(name), spec, float(getattr(model, name)))
-    opts = dict(CHECK_DEFAULTS)
+    opts = {**CHECK_DEFAULTS, **kind.check}
     given: dict[str, Any] = dict(check or {})
     ctx.keys("check", given, tuple(CHECK_DEFAULTS))
     for k, v in given.items():
@@ -513,7 +513,13 @@ def parse_options(
             if not lo <= cast(float, v) <= hi:
                 raise ctx.fail("check", k, v, f"allowed: {lo:g} to {hi:g}")
         opts[k] = v
-    return {"allowed": out_allowed, "tolerances": out_tol, "check": opts}
+    return {
+        "allowed": out_allowed,
+        "tolerances": out_tol,
+        "check": opts,
+        "speed": speed_si,
+        "direction": direction,
+    }
 
 
 def _tolerance(ctx: _Ctx, p: Param, spec: Any, nominal: float) -> dict[str, Any]:

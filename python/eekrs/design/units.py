@@ -39,7 +39,9 @@ DIMENSIONS: dict[str, dict[str, float]] = {
     "inertia": {"kg m^2": 1.0, "g m^2": 1e-3, "kg mm^2": 1e-6},
     "rate": {"1/s": 1.0},
     "time": {"s": 1.0, "ms": 1e-3, "us": 1e-6},
-    "speed": {"rpm": 2 * math.pi / 60, "rad/s": 1.0},
+    "speed": {"rad/s": 1.0, "rpm": 2 * math.pi / 60},
+    "pressure": {"Pa": 1.0, "kPa": 1e3, "MPa": 1e6, "GPa": 1e9, "N/mm^2": 1e6},
+    "frequency": {"Hz": 1.0, "kHz": 1e3},
 }
 SI_UNIT: dict[str, str] = {d: next(iter(u)) for d, u in DIMENSIONS.items()}
 # what the dimension is called in messages ("unit 'kg' is not a stiffness")
