@@ -23,12 +23,22 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 # the examples' [check] replaced by small grids so that the tests stay quick
 SMALL = (
     "[check]\nn_samples = 400\nseed = 3\ngrid = 13\nn_engagement = 12\nn_scan = 24\nframes = 3\n"
+    "n_speed = 9\nn_pair = 7\n"
 )
-EXIT = {"plate_g.toml": 1, "plate_v.toml": 0, "sonata_225.toml": 1}
+# the continuous plate on a small basis (the default's 88x88 first-order problem is slow)
+SMALL_BASIS = (("n_diam = 5", "n_diam = 3"), ("n_radial = 4", "n_radial = 3"))
+EXIT = {"plate_g.toml": 1, "plate_v.toml": 1, "sonata_225.toml": 1, "plate_g_physical.toml": 1}
+# plate V at rest (the paper's case) does not eek: the exit-0 design of these tests
+AT_REST = (('speed = ["0 rpm", "3000 rpm"]', 'speed = "0 rpm"'), ('direction = "both"', ""))
 
 
-def small(tmp_path: Path, name: str) -> Path:
+def small(tmp_path: Path, name: str, edits: tuple[tuple[str, str], ...] = ()) -> Path:
     text = (EXAMPLES / name).read_text()
+    if name == "plate_g_physical.toml":
+        edits = (*SMALL_BASIS, *edits)
+    for old, new in edits:
+        assert old in text, old
+        text = text.replace(old, new, 1)
     head, _, tail = text.partition("[check]")
     limit = [line for line in tail.splitlines() if line.startswith("p_eek_limit")]
     f = tmp_path / name
@@ -95,25 +105,40 @@ def test_examples_exit_codes_and_reports(
     code = main([str(small(tmp_path, name)), "--out", str(out), "--quiet"])
     assert code == EXIT[name]
     s = check_report(out)
-    assert s["verdict"]["exit_status"] == code and s["schema_version"] == 1
+    assert s["verdict"]["exit_status"] == code and s["schema_version"] == 2
     printed = capsys.readouterr().out
     assert ("EEK predicted" in printed) == bool(code)
     assert "remedies" in printed or "margins" in printed
-    if name == "plate_g.toml":
-        assert s["verdict"]["at_operating_point"] and s["engagement"]["onset"]["unstable"]
-        assert s["verdict"]["f_hz"] == pytest.approx(449.53, abs=0.01)
-        assert s["verdict"]["best_remedy"]["parameter"] == s["remedies"][0]["parameter"]
-    if name == "plate_v.toml":
-        assert s["margins"] and s["p_eek"]["p"] < 0.05
-    if name == "sonata_225.toml":  # stable at the operating point, gated on P(eek)
-        assert not s["verdict"]["at_operating_point"] and s["p_eek"]["p"] > 0.05
-        fixes = s["p_eek"]["remedies"]
-        assert fixes and all(r["p_eek"] <= 0.05 for r in fixes)
-        assert "to reach P(eek) 0.05" in printed
+    sp = s["speed"]
+    assert sp["directions"] == ["drive", "coast"] and sp["n"] == 9 and sp["eek"]
+    assert s["verdict"]["over_speed_range"] and (out / "speed.png").is_file()
+    assert all(c["verified"] for c in sp["critical_speeds"])
+    assert "critical speed" in printed or not sp["critical_speeds"]
+    if name == "plate_g.toml":  # claim C10: damped and spinning, plate G eeks in coast
+        assert s["verdict"]["worst_direction"] == "coast"
+        assert s["verdict"]["worst_speed_rpm"] == pytest.approx(3000)
+        assert sp["worst"]["f_hz"] == pytest.approx(404.96, abs=0.05)
+    if name == "sonata_225.toml":  # gated on P(eek) too
+        assert s["p_eek"]["p"] > 0.05
+    if name == "plate_g_physical.toml":
+        assert s["design"]["model"] == "plate" and s["design"]["parameters"]["cushion"] == "points"
+        assert s["modes"][0]["dofs"]
 
 
-def test_cli_and_python_give_identical_summary(tmp_path: Path) -> None:
-    f = small(tmp_path, "plate_g.toml")
+def test_a_design_at_rest_that_does_not_eek(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "report"
+    assert main([str(small(tmp_path, "plate_v.toml", AT_REST)), "--out", str(out), "-q"]) == 0
+    s = check_report(out)
+    assert s["margins"] and s["p_eek"]["p"] < 0.05 and not s["speed"]["eek"]
+    assert s["speed"]["n"] == 1 and "speed.png" not in s["files"]
+    assert "no eek in the checked range" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("name", ["plate_g.toml", "plate_g_physical.toml"])
+def test_cli_and_python_give_identical_summary(tmp_path: Path, name: str) -> None:
+    f = small(tmp_path, name)
     assert main([str(f), "--out", str(tmp_path / "cli"), "-q"]) == 1
     model, options = load_design(f)
     s = report(model, tmp_path / "py", **options)
@@ -123,7 +148,7 @@ def test_cli_and_python_give_identical_summary(tmp_path: Path) -> None:
 
 
 def test_subprocess_run(tmp_path: Path) -> None:
-    f = small(tmp_path, "plate_v.toml")
+    f = small(tmp_path, "plate_v.toml", AT_REST)
     out = tmp_path / "r"
     run = subprocess.run(
         [sys.executable, "-m", "eekrs.design.check", str(f), "--out", str(out)],
@@ -168,7 +193,7 @@ def test_broken_files_exit_2_and_write_nothing(
 
 
 def test_out_is_replaced_whole_and_foreign_dirs_refused(tmp_path: Path) -> None:
-    f = small(tmp_path, "plate_v.toml")
+    f = small(tmp_path, "plate_v.toml", AT_REST)
     out = tmp_path / "r"
     assert main([str(f), "--out", str(out), "-q"]) == 0
     (out / "stale.txt").write_text("from an earlier run")

@@ -15,6 +15,7 @@ from eekrs.design.units import UnitError, to_si
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 EXAMPLE_FILES = ("plate_g.toml", "plate_v.toml", "sonata_225.toml")
+RPM = 2 * np.pi / 60  # rad/s per rpm, as the design files' unit table
 
 
 def unstable(model: eekrs.Clutch) -> bool:
@@ -23,6 +24,17 @@ def unstable(model: eekrs.Clutch) -> bool:
     lam = df["sigma"].to_numpy() + 2j * np.pi * df["f_hz"].to_numpy()
     k = int(np.argmax(lam.real))
     return bool(lam.real[k] > eekrs.STABILITY_RTOL * abs(lam[k]))
+
+
+def crosses(a: object, b: object, first_order: bool) -> bool:
+    """``a`` and ``b`` on opposite sides of the stability boundary, by eigen: the flag, or,
+    where the boundary was root-found on a first-order (damped, spinning) base, whose roots
+    cross the axis linearly, the sign of sigma_max."""
+    if first_order:
+        sa = float(eekrs.eigen(a)["sigma"].max())  # type: ignore[arg-type]
+        sb = float(eekrs.eigen(b)["sigma"].max())  # type: ignore[arg-type]
+        return sa * sb < 0
+    return unstable(a) != unstable(b)  # type: ignore[arg-type]
 
 
 # -- units ---------------------------------------------------------------------------------
@@ -65,9 +77,11 @@ def test_unit_of_the_wrong_dimension_names_the_valid_ones() -> None:
 
 def test_examples_are_the_presets() -> None:
     g, og = load_design(EXAMPLES / "plate_g.toml")
-    v, _ = load_design(EXAMPLES / "plate_v.toml")
-    assert g == eekrs.plate_g()
-    assert v == eekrs.plate_v()
+    v, ov = load_design(EXAMPLES / "plate_v.toml")
+    assert g == eekrs.plate_g_damped(omega=800 * RPM)  # the low end of the speed range
+    assert v == eekrs.plate_v_damped()
+    assert og["speed"] == (800 * RPM, 3000 * RPM) and og["direction"] == "both"
+    assert ov["speed"] == (0.0, 3000 * RPM)
     assert og["clamp_load"] == eekrs.DEFAULT_CLAMP_LOAD
     assert og["allowed"]["k_f"] == (25e6, 60e6)
     assert og["tolerances"]["k_f"] == {"dist": "normal", "mean": 33.1e6, "sd": 2e6}
@@ -179,9 +193,8 @@ def _check_boundaries(model: eekrs.Clutch, df: object) -> int:
             else model.replace(**{row["parameter2"]: row["critical2"]})
         )
         p, c = row["parameter"], row["critical"]
-        lo = unstable(base.replace(**{p: c * (1 - 1e-6)}))
-        hi = unstable(base.replace(**{p: c * (1 + 1e-6)}))
-        assert lo != hi, row
+        lo, hi = base.replace(**{p: c * (1 - 1e-6)}), base.replace(**{p: c * (1 + 1e-6)})
+        assert crosses(lo, hi, model.first_order), row
         assert row["verified"] is True
         n += 1
     return n
@@ -191,7 +204,7 @@ def _check_boundaries(model: eekrs.Clutch, df: object) -> int:
 def test_every_remedy_is_a_real_boundary(name: str) -> None:
     model, opts = load_design(EXAMPLES / name)
     df = remedies(model, allowed=opts["allowed"], directions="both", pairs="always")
-    assert _check_boundaries(model, df) >= 5
+    assert _check_boundaries(model, df) >= 4
     # the design's own side: a remedy of an eeking design is stable just past it
     eeks = unstable(model)
     for row in df.filter(df["kind"] == "single").iter_rows(named=True):

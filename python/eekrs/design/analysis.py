@@ -288,6 +288,9 @@ def map_axes(
 ) -> list[str]:
     """The two most influential parameters: the smallest relative change to a crossing
     (from the remedies/margins), preferring the allowed ones when two of them cross."""
+    pair = rem.filter((pl.col("kind") == "pair") & pl.col("feasible"))
+    if pair.height and rem["kind"][0] == "pair":  # the best remedy is a pair: its plane
+        return [pair["parameter"][0], pair["parameter2"][0]]
     singles = rem.filter((pl.col("kind") == "single") & pl.col("critical").is_not_null())
     order = singles.sort("distance")["parameter"].unique(maintain_order=True).to_list()
     pref = [p for p in order if p in allowed]

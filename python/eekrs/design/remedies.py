@@ -77,19 +77,20 @@ def is_unstable(model: Any) -> bool:
     return bool(lam.real[k] > eekrs.STABILITY_RTOL * abs(lam[k]))
 
 
-def side(model: Any) -> bool:
+def side(model: Any, by_sign: bool) -> bool:
     """Which side of a boundary ``model`` is on (True: unstable), for the +/-1e-6 checks.
 
     The kernel's flag :func:`is_unstable`, except inside its tolerance band
-    ``|sigma_max| <= STABILITY_RTOL |lambda|`` of a damped model: a damped root crosses the
-    axis linearly, so within 1e-6 relative of the boundary ``sigma_max`` may be smaller than
-    the band, and there its sign decides. (An undamped model's roots sit on the axis, where
-    the sign of ``sigma`` is round-off; there the flag decides.)
+    ``|sigma_max| <= STABILITY_RTOL |lambda|`` when ``by_sign``: :func:`eekrs.critical` on a
+    first-order (damped or spinning) base roots ``sigma_max = 0``, where a root crosses the
+    axis linearly, so within 1e-6 relative of it ``sigma_max`` may be smaller than the band,
+    and there its sign decides. On a second-order base (undamped, at rest) the root is the
+    flag's own threshold, and the flag decides.
     """
     lam = _roots(model)
     k = int(np.argmax(lam.real))
     s, band = float(lam.real[k]), eekrs.STABILITY_RTOL * abs(lam[k])
-    if abs(s) <= band and kind_of(model).damped(model):
+    if by_sign and abs(s) <= band:
         return s > 0
     return s > band
 
@@ -165,8 +166,9 @@ def _crossing(model: Any, p: str, a: float, b: float, unstable0: bool) -> float:
 
 
 def _verified(model: Any, p: str, crit: float, sign: int, unstable0: bool) -> bool:
-    near = side(model.replace(**{p: crit * (1 - CHECK) ** sign}))
-    far = side(model.replace(**{p: crit * (1 + CHECK) ** sign}))
+    by_sign = bool(model.first_order)
+    near = side(model.replace(**{p: crit * (1 - CHECK) ** sign}), by_sign)
+    far = side(model.replace(**{p: crit * (1 + CHECK) ** sign}), by_sign)
     return near == unstable0 and far != unstable0
 
 

@@ -199,8 +199,17 @@ def _speed_figure(frame: pl.DataFrame, info: dict[str, Any], camp: pl.DataFrame)
     for d in info["directions"]:
         sub = frame.filter(pl.col("direction") == d)
         ax_s.plot(sub["rpm"], sub["sigma_max"], "-", color=colors[d], lw=1.6, label=d)
+    # the unstable bands as strips along the top, one per direction
     for b in info["bands"]:
-        ax_s.axvspan(b["from_rpm"], b["to_rpm"], color=colors[b["direction"]], alpha=0.12)
+        i = info["directions"].index(b["direction"])
+        ax_s.axvspan(
+            b["from_rpm"],
+            b["to_rpm"],
+            ymin=0.94 - 0.07 * i,
+            ymax=1.0 - 0.07 * i,
+            color=colors[b["direction"]],
+            alpha=0.6,
+        )
     for c in info["critical_speeds"]:
         ax_s.axvline(c["rpm"], color=colors[c["direction"]], ls="--", lw=1.0)
         ax_s.annotate(
@@ -217,7 +226,8 @@ def _speed_figure(frame: pl.DataFrame, info: dict[str, Any], camp: pl.DataFrame)
     ax_s.set_xlabel("plate speed [rpm]")
     ax_s.set_ylabel(r"$\sigma_{max}$ [1/s]  (> 0: eek)")
     ax_s.set_title(
-        "Growth rate over the speed range (shaded: unstable; dashed: critical speeds [rpm])",
+        "Growth rate over the speed range (strips on top: unstable bands; dashed: critical "
+        "speeds [rpm])",
         fontsize=9,
     )
     ax_s.legend(fontsize=8, loc="best")
@@ -236,6 +246,10 @@ def _speed_figure(frame: pl.DataFrame, info: dict[str, Any], camp: pl.DataFrame)
         title=f"Campbell diagram, {w['direction']} (colour: damping ratio; red: unstable)",
         ax=ax_c,
     )
+    f = sub["f_hz"].to_numpy()
+    if f.size:
+        pad = 0.08 * (float(f.max()) - float(f.min())) + 10.0
+        ax_c.set_ylim(max(0.0, float(f.min()) - pad), float(f.max()) + pad)
     ax_c.title.set_fontsize(9)
     return fig
 

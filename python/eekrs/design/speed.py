@@ -85,8 +85,9 @@ def _edge(model: Any, stable: float, unstable: float) -> float:
 
 
 def _verified(model: Any, w: float, onset: bool) -> bool:
-    below = side(model.replace(omega=w * (1 - CHECK)))
-    above = side(model.replace(omega=w * (1 + CHECK)))
+    by_sign = bool(model.replace(omega=w).first_order)
+    below = side(model.replace(omega=w * (1 - CHECK)), by_sign)
+    above = side(model.replace(omega=w * (1 + CHECK)), by_sign)
     return below != onset and above == onset
 
 
