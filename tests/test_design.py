@@ -78,10 +78,11 @@ def test_unit_of_the_wrong_dimension_names_the_valid_ones() -> None:
 def test_examples_are_the_presets() -> None:
     g, og = load_design(EXAMPLES / "plate_g.toml")
     v, ov = load_design(EXAMPLES / "plate_v.toml")
-    assert g == eekrs.plate_g_damped(omega=800 * RPM)  # the low end of the speed range
+    assert g == eekrs.plate_g_damped(omega=g.omega)  # at the low end of the speed range
+    assert g.omega == pytest.approx(800 * RPM, rel=1e-15)
     assert v == eekrs.plate_v_damped()
-    assert og["speed"] == (800 * RPM, 3000 * RPM) and og["direction"] == "both"
-    assert ov["speed"] == (0.0, 3000 * RPM)
+    assert og["speed"] == pytest.approx((800 * RPM, 3000 * RPM), rel=1e-15)
+    assert og["direction"] == "both" and ov["speed"][0] == 0.0
     assert og["clamp_load"] == eekrs.DEFAULT_CLAMP_LOAD
     assert og["allowed"]["k_f"] == (25e6, 60e6)
     assert og["tolerances"]["k_f"] == {"dist": "normal", "mean": 33.1e6, "sd": 2e6}

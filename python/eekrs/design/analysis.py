@@ -29,6 +29,7 @@ __all__ = [
     "tornado_data",
 ]
 
+
 def modes_table(model: Any) -> pl.DataFrame:
     """``mode, f_hz, sigma, zeta, unstable, dofs, motion`` at the design point.
 
@@ -206,7 +207,7 @@ def remedy_point(model: Any, frame: pl.DataFrame) -> tuple[Any, str]:
         return model, "the operating point"
     worst = unst.sort("sigma_max", descending=True).row(0, named=True)
     if worst["level"] >= 1.0 or (
-        is_unstable(model) and float(eekrs.eigen(model)["sigma"].max()) >= worst["sigma_max"]
+        is_unstable(model) and float(eekrs.eigen(model)["sigma"].max() or 0.0) >= worst["sigma_max"]
     ):
         return model, "the operating point"
     return model.replace(k_c=worst["k_c"], gamma=worst["gamma"]), (
@@ -350,7 +351,11 @@ def tornado_point(
     past its nearest margin (undamped and stable, every sigma is 0)."""
     ev = eekrs.eigen(model)
     lam = np.abs(ev["sigma"].to_numpy() + 2j * math.pi * ev["f_hz"].to_numpy())
-    if is_unstable(model) or kind_of(model).damped(model) or ev["sigma"].abs().max() > 1e-6 * lam.max():
+    if (
+        is_unstable(model)
+        or kind_of(model).damped(model)
+        or ev["sigma"].abs().max() > 1e-6 * lam.max()
+    ):
         return model, "the design point"
     near = rem.filter(pl.col("critical").is_not_null() & (pl.col("kind") == "single")).sort(
         "distance"

@@ -199,8 +199,9 @@ LUMPED = ModelKind(
     describe=_lumped_describe,
     animate=_lumped_animate,
     damped=lambda m: any(
-        v not in (None, 0.0) for n, v in m.to_dict().items() if n in ("alpha", "beta", "eta_c")
-        or n.startswith("zeta")
+        v not in (None, 0.0)
+        for n, v in m.to_dict().items()
+        if n in ("alpha", "beta", "eta_c") or n.startswith("zeta")
     ),
     valid=_lumped_valid,
 )
@@ -276,13 +277,17 @@ PLATE = ModelKind(
             kind="choice",
             choices=("points", "ring"),
         ),
-        Param("n_diam", "dimensionless", "nodal diameters in the basis", 5, lo=2, hi=16, kind="int"),
+        Param(
+            "n_diam", "dimensionless", "nodal diameters in the basis", 5, lo=2, hi=16, kind="int"
+        ),
         Param(
             "n_radial", "dimensionless", "radial functions per family", 4, lo=2, hi=12, kind="int"
         ),
         Param("eta_p", "dimensionless", "plate loss factor", 0.0, lo_inclusive=True, hi=2.0),
         Param("eta_c", "dimensionless", "cushion loss factor", 0.0, lo_inclusive=True, hi=2.0),
-        Param("zeta", "dimensionless", "uniform modal damping ratio", 0.0, lo_inclusive=True, hi=1.0),
+        Param(
+            "zeta", "dimensionless", "uniform modal damping ratio", 0.0, lo_inclusive=True, hi=1.0
+        ),
         Param("alpha", "rate", "Rayleigh damping C = alpha M + beta K_s", 0.0, lo_inclusive=True),
         Param("beta", "time", "Rayleigh damping C = alpha M + beta K_s", 0.0, lo_inclusive=True),
     ),

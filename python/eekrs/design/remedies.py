@@ -1,12 +1,13 @@
 """Design changes that remove the eek (or, for a stable design, how far it is from eeking).
 
 For each design lever ``p`` (the kind's ``levers``, e.g. ``mu, k_f, k_c, gamma, r_i, r_o, l,
-rho`` of the lumped model, and damping when non-zero) the stability flag is sampled geometrically from the current value ``x``
-outwards in both directions, to ``x * span`` and ``x / span`` or the allowed bound if that
-is further (and never across a model constraint such as ``r_i < r_o``). The first sample
-whose flag differs from the design's brackets the nearest boundary that way; the boundary
-itself is root-found by :func:`eekrs.critical` (from the stable sample towards the unstable
-one) to 1e-10 relative, then checked with :func:`eekrs.eigen` at ``critical * (1 -/+ 1e-6)``.
+rho`` of the lumped model, and damping when non-zero) the stability flag is sampled
+geometrically from the current value ``x`` outwards in both directions, to ``x * span`` and
+``x / span`` or the allowed bound if that is further (and never across a model constraint
+such as ``r_i < r_o``). The first sample whose flag differs from the design's brackets the
+nearest boundary that way; the boundary itself is root-found by :func:`eekrs.critical`
+(from the stable sample towards the unstable one) to 1e-10 relative, then checked with
+:func:`eekrs.eigen` at ``critical * (1 -/+ 1e-6)``.
 Stability need not be monotone (``gamma`` is symmetric about 1, geometry moves masses and
 lever arms together), which is why both directions are walked and only the nearest
 crossing each way is reported.

@@ -16,6 +16,7 @@ def speed_bands(sp: dict[str, Any]) -> str:
 
     return bands(sp)
 
+
 __all__ = ["html_page", "markdown", "remedy_lines"]
 
 CSS = """
@@ -168,9 +169,10 @@ def _speed_html(s: dict[str, Any], figs: dict[str, bytes]) -> str:
         if sp["bands"]
         else "<b>Stable at every checked speed.</b>"
     )
+    kinds = {True: "onset (eeks above)", False: "end (eeks below)"}
     rows = "".join(
         f"<tr><td class=l>{_e(c['direction'])}</td><td>{c['rpm']:.2f}</td>"
-        f"<td>{c['omega']:.5g}</td><td class=l>{'onset (eeks above)' if c['onset'] else 'end (eeks below)'}"
+        f"<td>{c['omega']:.5g}</td><td class=l>{kinds[c['onset']]}"
         f"</td><td class=l>{'yes' if c['verified'] else 'NO'}</td></tr>"
         for c in sp["critical_speeds"]
     )
@@ -312,13 +314,13 @@ def html_page(
     )
     lo, hi = s["operating"]["speed_rpm"]
     speed = f"{lo:.0f} rpm" if lo == hi else f"{lo:.0f} to {hi:.0f} rpm"
-    worst_note = " (the worst of the checked range)" if s["speed"]["n"] > 1 or len(
-        s["speed"]["directions"]
-    ) > 1 else ""
-    anim_note = (
-        ": the displacement w(r, theta) of the plate's two modes"
-        if d["model"] == "plate"
+    worst_note = (
+        " (the worst of the checked range)"
+        if s["speed"]["n"] > 1 or len(s["speed"]["directions"]) > 1
         else ""
+    )
+    anim_note = (
+        ": the displacement w(r, theta) of the plate's two modes" if d["model"] == "plate" else ""
     )
     cl = s["operating"]["clamp_load"]
     load = "-" if cl is None else f"{cl / 1e3:.4g} kN"

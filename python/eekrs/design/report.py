@@ -233,7 +233,7 @@ def _speed_figure(frame: pl.DataFrame, info: dict[str, Any], camp: pl.DataFrame)
     ax_s.legend(fontsize=8, loc="best")
     ax_s.grid(alpha=0.3)
     eeks = frame.filter(pl.col("unstable"))
-    f_eek = float((eeks if eeks.height else frame)["f_hz_at_max"].max() or 0.0)
+    f_eek = float((eeks if eeks.height else frame)["f_hz_at_max"].to_numpy().max())
     sub = camp.filter(pl.col("direction") == w["direction"])
     fmax = 1.6 * f_eek if f_eek > 0 else None
     if fmax is not None:
@@ -393,9 +393,7 @@ def speed_bands(sp: Mapping[str, Any]) -> str:
     parts = []
     for d in sp["directions"]:
         runs = [
-            f"{b['from_rpm']:.0f}-{b['to_rpm']:.0f} rpm"
-            for b in sp["bands"]
-            if b["direction"] == d
+            f"{b['from_rpm']:.0f}-{b['to_rpm']:.0f} rpm" for b in sp["bands"] if b["direction"] == d
         ]
         if runs:
             parts.append(f"{d} " + ", ".join(runs))

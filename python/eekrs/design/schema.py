@@ -31,8 +31,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, cast
 
-import numpy as np
-
 from eekrs.design.kinds import MODEL_KINDS, ModelKind, Param
 from eekrs.design.units import SI_UNIT, UnitError, to_si, unit_list
 from eekrs.errors import InvalidParameterError
@@ -237,7 +235,18 @@ def load_design(path: str | Path) -> tuple[Any, dict[str, Any]]:
 
     params: dict[str, Any] = {}
     plate = _table(ctx, doc, "plate", True)
-    ctx.keys("plate", plate, tuple(p.name for p in kind.plate))
+    valid = tuple(p.name for p in kind.plate)
+    for k in plate:
+        owners = [o.name for o in MODEL_KINDS.values() if k in (p.name for p in o.plate)]
+        if k not in valid and owners:
+            raise ctx.fail(
+                "plate",
+                k,
+                _NOVALUE,
+                f"a parameter of kind = {owners[0]!r}, not of {kind.name!r}; "
+                f"valid keys: {', '.join(valid)}",
+            )
+    ctx.keys("plate", plate, valid)
     for p in kind.plate:
         if p.name in plate:
             params[p.name] = ctx.value("plate", p.name, plate[p.name], p)

@@ -144,7 +144,7 @@ def speed_scan(
                 }
             )
     k = int(np.argmax(frame["sigma_max"].to_numpy()))
-    w = frame.row(k, named=True)
+    top = frame.row(k, named=True)
     info: dict[str, Any] = {
         "range_rpm": [speed[0] * RPM, speed[1] * RPM],
         "directions": [direction_name(s) for s in slips],
@@ -153,12 +153,12 @@ def speed_scan(
         "critical_speeds": crit,
         "bands": bands,
         "worst": {
-            "direction": w["direction"],
-            "slip": w["slip"],
-            "omega": w["omega"],
-            "rpm": w["rpm"],
-            "sigma_max": w["sigma_max"],
-            "f_hz": w["f_hz_at_max"],
+            "direction": top["direction"],
+            "slip": top["slip"],
+            "omega": top["omega"],
+            "rpm": top["rpm"],
+            "sigma_max": top["sigma_max"],
+            "f_hz": top["f_hz_at_max"],
         },
     }
     return frame, info
@@ -179,9 +179,7 @@ def campbell_data(model: Any, speed: tuple[float, float], direction: str, n: int
     return pl.concat(parts)
 
 
-def speed_check(
-    model: Any, speed: tuple[float, float], direction: str, n: int
-) -> tuple[bool, str]:
+def speed_check(model: Any, speed: tuple[float, float], direction: str, n: int) -> tuple[bool, str]:
     """Whether ``model`` is stable at every speed of the range in every direction, and
     where it still eeks on the grid (``"drive 83-3000 rpm; coast ..."``, empty if nowhere)."""
     frame = _scan(model, speeds(speed, n), SLIP[direction])

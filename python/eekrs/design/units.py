@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import re
+from decimal import Decimal
 from typing import Any
 
 __all__ = ["DIMENSIONS", "SI_UNIT", "UnitError", "to_si", "unit_list"]
@@ -96,7 +97,9 @@ def to_si(value: Any, dimension: str) -> float:
         return number
     table = _LOOKUP[dimension]
     if key in table:
-        return number * table[key]
+        # the decimal product, rounded once: "65.2 mm" is 0.0652, the float nearest the
+        # decimal (65.2 * 1e-3 and 65.2 / 1000 are 0.06520000000000001)
+        return float(Decimal(m.group(1)) * Decimal(repr(table[key])))
     for other, t in _LOOKUP.items():
         if key in t and other != dimension:
             raise UnitError(f"unit '{unit}' is not {_what(dimension)}; use {unit_list(dimension)}")
