@@ -207,7 +207,8 @@ def remedy_point(model: Any, frame: pl.DataFrame) -> tuple[Any, str]:
         return model, "the operating point"
     worst = unst.sort("sigma_max", descending=True).row(0, named=True)
     if worst["level"] >= 1.0 or (
-        is_unstable(model) and float(eekrs.eigen(model)["sigma"].max() or 0.0) >= worst["sigma_max"]
+        is_unstable(model)
+        and float(eekrs.eigen(model)["sigma"].to_numpy().max()) >= worst["sigma_max"]
     ):
         return model, "the operating point"
     return model.replace(k_c=worst["k_c"], gamma=worst["gamma"]), (
