@@ -240,13 +240,11 @@ def _single(
     )
 
 
-def _influence(model: Any, p: str, allowed: Mapping[str, Any]) -> float:
-    """``|d sigma / d ln p|`` of the least stable mode over the allowed range's scale (a
-    lever at 0 over its allowed upper bound)."""
+def _influence(model: Any, p: str) -> float:
+    """``|d sigma / d ln p|`` of the least stable mode at the design."""
     s = eekrs.sensitivity(model, p)
     k = int(np.argmax(s["sigma"].to_numpy()))
-    x = float(getattr(model, p)) or float(allowed[p][1])
-    return abs(float(s["dsigma"][k]) * x)
+    return abs(float(s["dsigma"][k]) * float(getattr(model, p)))
 
 
 def _pair(
@@ -399,10 +397,11 @@ def remedies(
         pairs == "auto" and unstable0 and not any(r["feasible"] for r in rows)
     )
     if want_pairs and allowed and unstable0:
-        names = [p for p in _levers(model, allowed) if p in allowed]
+        # a lever at zero has no relative change: it is tried alone, not in pairs
+        names = [p for p in _levers(model, allowed) if p in allowed and getattr(model, p) > 0]
         # the PAIR_LEVERS most influential allowed levers, so the work stays C(4, 2) = 6
         # pairs however many levers are allowed
-        names = sorted(names, key=lambda p: -_influence(model, p, allowed))[:PAIR_LEVERS]
+        names = sorted(names, key=lambda p: -_influence(model, p))[:PAIR_LEVERS]
         for p, q in itertools.combinations(names, 2):
             r = _pair(model, p, q, allowed, n_pair, f0, max(8, min(24, n_scan // 2)))
             if r is not None:

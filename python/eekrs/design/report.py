@@ -514,6 +514,8 @@ def report(
     )
     step("engagement")
     r["at"], r["at_label"] = analysis.remedy_point(model, r["engagement"])
+    if r["speed_info"]["n"] > 1 or len(r["speed_info"]["directions"]) > 1:
+        r["at_label"] += f" of the worst state ({worst['direction']} at {worst['rpm']:.0f} rpm)"
     rem = remedies(
         r["at"],
         allowed=allowed_si or None,
@@ -695,8 +697,13 @@ def _summary(
                 if on["clamp_load"] is not None
                 else f"k_c {on['k_c'] / 1e6:.3g} MN/m"
             )
+            whole = on["level"] <= chk["engagement_from"] * (1 + 1e-9)
             parts.append(
-                f"during engagement from {lvl} ({100 * on['level']:.0f} % of the operating point)"
+                "along the whole checked engagement (from "
+                f"{100 * chk['engagement_from']:.0f} % of the operating point)"
+                if whole
+                else f"during engagement from {lvl} ({100 * on['level']:.0f} % of the "
+                "operating point)"
             )
         if p_eek_over:
             parts.append(f"P(eek) = {mc['p']:.3f} > limit {p_limit}")  # type: ignore[index]
