@@ -297,6 +297,10 @@ def map_axes(
     order = singles.sort("distance")["parameter"].unique(maintain_order=True).to_list()
     pref = [p for p in order if p in allowed]
     names = pref if len(pref) >= 2 else order
+    top = rem.row(0, named=True) if rem.height else None
+    if top is not None and top["feasible"] and top["critical"] is not None:
+        # the best remedy's lever is on the map, even from zero (no relative distance)
+        names = [top["parameter"], *(p for p in names if p != top["parameter"])]
     for fallback in kind_of(model).levers:
         if len(names) >= 2:
             break

@@ -270,8 +270,9 @@ def html_page(
     rem_intro = (
         f"The design eeks at {_e(v['remedies_at'])}. Each row is the nearest value of one "
         "parameter (or a pair) at which it stops; ranked by feasibility (inside [allowed]), "
-        "then by whether the changed design is also stable along the whole engagement, then "
-        "by the smallest relative change."
+        "then by whether the changed design is also stable at every checked speed and "
+        "direction (at full engagement) and along the whole engagement (at the worst speed), "
+        "then by the smallest relative change."
         if _eeks(r)
         else "The design does not eek at the operating point. Each row is a margin: how far one "
         "parameter may move before the plate starts to eek."
