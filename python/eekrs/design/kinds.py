@@ -158,17 +158,21 @@ _DAMPING_LUMPED = (
     Param("f_ref", "frequency", "reference frequency of eta_c (default: lowest mode)", None, True),
 )
 
+# the cushion and the material, as both kinds write them
+_GAMMA = Param("gamma", "dimensionless", "cushion asymmetry k_yf/k_yr = gamma^2")
+_RHO = Param("rho", "density", "plate density")
+
 LUMPED = ModelKind(
     name="lumped",
     doc="the paper's 6-DOF lumped pressure plate (eekrs.Clutch), optionally damped and spinning",
     type=Clutch,
     plate=(
         Param("k_f", "stiffness", "plate bending stiffness between lumped masses"),
-        Param("gamma", "dimensionless", "cushion asymmetry k_yf/k_yr = gamma^2"),
+        _GAMMA,
         Param("r_i", "length", "inner radius of the friction face", lo_inclusive=True),
         Param("r_o", "length", "outer radius of the friction face"),
         Param("l", "length", "half the plate thickness (friction moment arm)"),
-        Param("rho", "density", "plate density"),
+        _RHO,
         Param("I_x", "inertia", "tilt inertia about x (default: from the annulus)", None, True),
         Param("I_y", "inertia", "tilt inertia about y (default: from the annulus)", None, True),
         Param("m_f", "mass", "lumped mass, a quarter of the plate (default: derived)", None, True),
@@ -180,20 +184,7 @@ LUMPED = ModelKind(
         Param("mu", "dimensionless", "friction coefficient", lo_inclusive=True),
         Param("k_c", "stiffness", "total cushion stiffness at the operating point", None, True),
     ),
-    levers=(
-        "mu",
-        "k_f",
-        "k_c",
-        "gamma",
-        "r_i",
-        "r_o",
-        "l",
-        "rho",
-        "zeta",
-        "eta_c",
-        "alpha",
-        "beta",
-    ),
+    levers=tuple("mu k_f k_c gamma r_i r_o l rho zeta eta_c alpha beta".split()),
     build=lambda p: Clutch(**p),
     radius=lambda m: float(m.derived()["r"]),
     describe=_lumped_describe,
@@ -259,11 +250,11 @@ PLATE = ModelKind(
     doc="the continuous Kirchhoff annulus on the cushion (eekrs.Plate, docs/plate.md)",
     type=Plate,
     plate=(
-        Param("gamma", "dimensionless", "cushion asymmetry k_yf/k_yr = gamma^2"),
+        _GAMMA,
         Param("r_i", "length", "inner radius of the plate"),
         Param("r_o", "length", "outer radius of the plate"),
         Param("l", "length", "half the plate thickness (friction face offset)"),
-        Param("rho", "density", "plate density"),
+        _RHO,
         Param("E", "pressure", "Young's modulus of the plate"),
         Param("nu", "dimensionless", "Poisson's ratio", lo=-1.0, hi=0.5),
         Param("r_fi", "length", "inner facing radius (default: r_i)", None, True),
@@ -294,21 +285,7 @@ PLATE = ModelKind(
     operating=LUMPED.operating,
     # an NVH engineer's levers: thickness, material (E, rho, its loss factor), facing
     # size, the cushion (k_c, gamma, its loss factor) and the facing's friction
-    levers=(
-        "mu",
-        "k_c",
-        "gamma",
-        "l",
-        "E",
-        "r_o",
-        "r_i",
-        "rho",
-        "eta_p",
-        "eta_c",
-        "zeta",
-        "alpha",
-        "beta",
-    ),
+    levers=tuple("mu k_c gamma l E r_o r_i rho eta_p eta_c zeta alpha beta".split()),
     build=lambda p: Plate(**p),
     radius=lambda m: float(m.derived()["r_c"]),
     describe=_plate_describe,
