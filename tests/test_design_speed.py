@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import numpy_model as ref
+import polars as pl
 import pytest
 from test_check import check_report
 from test_design import crosses
@@ -254,6 +255,23 @@ def test_remedies_are_checked_over_the_speed_range(tmp_path: Path) -> None:
         assert (row["speed_eeks"] == "") == row["speed_ok"]
         n += 1
     assert n >= 3
+    # the cushion damping that holds everywhere checked: every speed and direction at full
+    # engagement, every engagement level at the worst speed (the engagement's k_c, gamma)
+    eta = next(r for r in s["remedies"] if r["parameter"] == "eta_c")
+    assert eta["feasible"] and eta["engagement_ok"] is False and eta["robust"] > eta["critical"]
+    eng = pl.read_parquet(tmp_path / "r" / "engagement.parquet").drop_nans(["k_c"])
+
+    def eeks_somewhere(v: float) -> bool:
+        c = worst.replace(eta_c=v)
+        speeds = [
+            bool(eekrs.sweep(c.replace(slip=sl), summary=True, omega=omegas)["unstable"].any())
+            for sl in (1.0, -1.0)
+        ]
+        levels = eekrs.evaluate(c, summary=True, k_c=eng["k_c"], gamma=eng["gamma"])
+        return any(speeds) or bool(levels["unstable"].any())
+
+    assert not eeks_somewhere(eta["robust"])
+    assert eeks_somewhere(eta["robust"] * (1 - 2e-4))
 
 
 # -- the plate kind ------------------------------------------------------------------------

@@ -263,6 +263,45 @@ def remedy_engagement(
     return out
 
 
+ROBUST_RTOL = 1e-4  # the value that holds everywhere, bisected to this relative width
+
+
+def robust_value(
+    model: Any,
+    row: Mapping[str, Any],
+    holds: Any,
+    allowed: Mapping[str, tuple[float, float]],
+) -> float | None:
+    """For a feasible single remedy that still eeks somewhere in the checked range (a speed,
+    a direction, a part engagement), the value of its parameter, further the same way and
+    inside ``[allowed]``, from which the design is stable at every checked state
+    (``holds(p, v)``), bisected to :data:`ROBUST_RTOL` on the grids' flags. ``None`` when
+    the remedy already holds everywhere, is not feasible, is a pair, moves ``k_c`` or
+    ``gamma`` (which the engagement sets), or when even the allowed bound does not hold."""
+    p = row["parameter"]
+    if (
+        row["role"] != "remedy"
+        or row["kind"] != "single"
+        or row["critical"] is None
+        or not row["feasible"]
+        or p in ("k_c", "gamma")
+        or (row["speed_ok"] is not False and row["engagement_ok"] is not False)
+        or p not in allowed
+    ):
+        return None
+    lo, hi = allowed[p]
+    a = float(row["target"])
+    b = hi if row["direction"] == "increase" else lo
+    if a == b or not holds(p, b):
+        return None
+    if holds(p, a):
+        return a
+    while abs(b - a) > ROBUST_RTOL * abs(b):
+        m = math.sqrt(a * b) if min(a, b) > 0 else 0.5 * (a + b)
+        a, b = (a, m) if holds(p, m) else (m, b)
+    return b
+
+
 def rerank(rem: pl.DataFrame) -> pl.DataFrame:
     """Feasible first, then those that also hold over the whole speed range and along the
     engagement, then the smallest change; rows without a crossing last."""

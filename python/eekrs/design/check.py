@@ -202,6 +202,8 @@ def _print(s: dict[str, Any], model: Any, options: dict[str, Any], top: int, lin
             "engagement_ok": pl.Boolean,
             "speed_ok": pl.Boolean,
             "speed_eeks": pl.String,
+            "robust": pl.Float64,
+            "robust_pct": pl.Float64,
         },
     )
     eeks = rem.height > 0 and rem["role"][0] == "remedy"

@@ -94,6 +94,9 @@ def remedy_lines(model: Any, rem: pl.DataFrame, n: int = 5) -> list[str]:
             s += "; still eeks during engagement"
         if row.get("speed_ok") is False:
             s += f"; still eeks at {row['speed_eeks']}"
+        if row.get("robust") is not None:
+            pct = "" if row["robust_pct"] is None else f", {row['robust_pct']:+.2f} %"
+            s += f"; stable everywhere checked from {_value(model, p, row['robust'])}{pct}"
         lines.append(s)
     return lines
 
@@ -140,6 +143,13 @@ def _eeks(r: dict[str, Any]) -> bool:
 
 def _checked(v: bool | None) -> str:
     return "" if v is None else ("yes" if v else "NO")
+
+
+def _robust_cell(model: Any, row: dict[str, Any]) -> str:
+    if row.get("robust") is None:
+        return ""
+    pct = "" if row["robust_pct"] is None else f" ({row['robust_pct']:+.2f} %)"
+    return _value(model, row["parameter"], row["robust"]) + pct
 
 
 def _speed_cell(row: dict[str, Any]) -> str:
@@ -214,7 +224,7 @@ def _remedies_html(model: Any, rem: pl.DataFrame) -> str:
             ""
             if margins
             else f"<td class=l>{_checked(row['engagement_ok'])}</td>"
-            f"<td class=l>{_e(_speed_cell(row))}</td>"
+            f"<td class=l>{_e(_speed_cell(row))}</td><td>{_e(_robust_cell(model, row))}</td>"
         )
         rows.append(
             f"<tr{cls}><td>{row['rank']}</td><td class=l>{_e(_change(row))}</td>"
@@ -231,6 +241,7 @@ def _remedies_html(model: Any, rem: pl.DataFrame) -> str:
         if margins
         else "<th class=l>stable along the engagement</th>"
         "<th class=l>stable over the speed range</th>"
+        "<th>stable everywhere checked from</th>"
     )
     return (
         "<table><tr><th>rank</th><th class=l>change</th><th>current</th><th>critical</th>"
@@ -351,7 +362,10 @@ displacement at the contact radius (tilts times r).</p>
 {_speed_html(s, figs)}
 <h2>{"Remedies" if _eeks(r) else "Margins"}</h2>
 <p>{rem_intro} "sigma_max/f there" are taken just past the boundary (inside [allowed]).
-"boundary checked": stable on one side and unstable on the other at 1e-6 relative (eigen).</p>
+"boundary checked": stable on one side and unstable on the other at 1e-6 relative (eigen).
+"stable everywhere checked from": for an allowed single change that still eeks at some
+speed, direction or part engagement, the value (further the same way, inside [allowed])
+from which every checked state is stable, bisected to 1e-4 on the grids.</p>
 {_remedies_html(model, r["remedies"])}
 <h2>Stability map of the two most influential parameters</h2>
 <p>{_e(s["stability_map"]["x"])} and {_e(s["stability_map"]["y"])}: the two smallest
@@ -435,8 +449,8 @@ def markdown(model: Any, s: dict[str, Any], r: dict[str, Any], mc: dict[str, Any
         f"Sought at {v['remedies_at']}.",
         "",
         "| rank | change | critical | feasible | sigma_max there | f there [Hz] | engagement "
-        "| speed range |",
-        "|---|---|---|---|---|---|---|---|",
+        "| speed range | stable everywhere from |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for row in r["remedies"].iter_rows(named=True):
         crit = _value(model, row["parameter"], row["critical"])
@@ -446,7 +460,7 @@ def markdown(model: Any, s: dict[str, Any], r: dict[str, Any], mc: dict[str, Any
             f"| {row['rank']} | {_change(row)} | {crit} | "
             f"{'yes' if row['feasible'] else 'no'} | {_num(row['sigma_max'], '.3g')} | "
             f"{_num(row['f_hz'], '.1f')} | {_checked(row['engagement_ok'])} | "
-            f"{_speed_cell(row)} |"
+            f"{_speed_cell(row)} | {_robust_cell(model, row)} |"
         )
     lines += [
         "",

@@ -546,11 +546,37 @@ def report(
         )
         for row in rem.iter_rows(named=True)
     ]
+    rem = rem.with_columns(
+        pl.Series("engagement_ok", ok, pl.Boolean),
+        pl.Series("speed_ok", [a for a, _ in spd], pl.Boolean),
+        pl.Series("speed_eeks", [b for _, b in spd], pl.String),
+    )
+
+    def holds(p: str, v: float) -> bool:
+        """The design with ``p = v`` stable at every checked state: each speed of the range
+        in each direction at full engagement, and along the engagement at the worst speed."""
+        changed = model.replace(**{p: v})
+        if not speed_check(changed, speed_si, direction, chk["n_speed"])[0]:
+            return False
+        fr, _ = analysis.engagement(
+            changed, cushion, clamp_load, n=chk["n_engagement"], start=chk["engagement_from"]
+        )
+        return not bool(fr["unstable"].any())
+
+    robust = [
+        analysis.robust_value(model, row, holds, allowed_si) for row in rem.iter_rows(named=True)
+    ]
     r["remedies"] = analysis.rerank(
         rem.with_columns(
-            pl.Series("engagement_ok", ok, pl.Boolean),
-            pl.Series("speed_ok", [a for a, _ in spd], pl.Boolean),
-            pl.Series("speed_eeks", [b for _, b in spd], pl.String),
+            pl.Series("robust", robust, pl.Float64),
+            pl.Series(
+                "robust_pct",
+                [
+                    None if v is None or row["current"] == 0 else 100 * (v / row["current"] - 1)
+                    for v, row in zip(robust, rem.iter_rows(named=True), strict=True)
+                ],
+                pl.Float64,
+            ),
         )
     )
     step("remedies")
