@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import re
+from decimal import Decimal
 from typing import Any
 
 __all__ = ["DIMENSIONS", "SI_UNIT", "UnitError", "to_si", "unit_list"]
@@ -39,7 +40,9 @@ DIMENSIONS: dict[str, dict[str, float]] = {
     "inertia": {"kg m^2": 1.0, "g m^2": 1e-3, "kg mm^2": 1e-6},
     "rate": {"1/s": 1.0},
     "time": {"s": 1.0, "ms": 1e-3, "us": 1e-6},
-    "speed": {"rpm": 2 * math.pi / 60, "rad/s": 1.0},
+    "speed": {"rad/s": 1.0, "rpm": 2 * math.pi / 60},
+    "pressure": {"Pa": 1.0, "kPa": 1e3, "MPa": 1e6, "GPa": 1e9, "N/mm^2": 1e6},
+    "frequency": {"Hz": 1.0, "kHz": 1e3},
 }
 SI_UNIT: dict[str, str] = {d: next(iter(u)) for d, u in DIMENSIONS.items()}
 # what the dimension is called in messages ("unit 'kg' is not a stiffness")
@@ -94,7 +97,9 @@ def to_si(value: Any, dimension: str) -> float:
         return number
     table = _LOOKUP[dimension]
     if key in table:
-        return number * table[key]
+        # the decimal product, rounded once: "65.2 mm" is 0.0652, the float nearest the
+        # decimal (65.2 * 1e-3 and 65.2 / 1000 are 0.06520000000000001)
+        return float(Decimal(m.group(1)) * Decimal(repr(table[key])))
     for other, t in _LOOKUP.items():
         if key in t and other != dimension:
             raise UnitError(f"unit '{unit}' is not {_what(dimension)}; use {unit_list(dimension)}")
