@@ -2,7 +2,7 @@
 
 The 1000 x 1000 (mu x k_f) grid around plate G of ``bench_sweep.py``, in this process,
 warmed up, memory touched once (``--prefault-gb``): for each format the kernel call alone
-(``eekrs._eekrs.sweep_grid``: matrices, eigenvalues, reported roots or their summary, and
+(``ClutchKernel.sweep_grid``: matrices, eigenvalues, reported roots or their summary, and
 the columns as NumPy arrays) and the Polars frame built from its columns, alternating
 long / summary ``--repeat`` times; medians, and summary / long as a ratio.
 
@@ -51,7 +51,7 @@ def main() -> None:
         for fmt in ("long", "summary"):
             cols = df = None  # free the previous call's columns first (they are reused)
             t0 = time.perf_counter()
-            cols = _eekrs.sweep_grid(vec, slots, [mu, k_f], 0, n, fmt == "long")
+            cols = g.kernel.sweep_grid(vec, slots, [mu, k_f], 0, n, fmt == "long")
             t1 = time.perf_counter()
             df = columns_frame(["mu", "k_f"], cols, fmt == "summary", g.mode_dtype)
             t2 = time.perf_counter()

@@ -52,32 +52,11 @@ F64 = npt.NDArray[np.float64]
 DOF_NAMES: tuple[str, ...] = ("theta_x", "theta_y", "z_xf", "z_xr", "z_yf", "z_yr")
 
 
-class ClutchKernel:
-    """The clutch's Rust handle: a thin adapter over the module-level kernel functions.
-
-    The clutch model is built into the kernel (``rust/src/kernel/clutch.rs``), so its
-    handle holds nothing; it gives the functions the signatures of
-    :class:`~eekrs.models.protocol.Kernel` (a non-converged single point raises
-    :class:`~eekrs.ConvergenceError`, so ``roots`` reports converged whenever it returns).
-    """
-
-    def roots(self, vec: F64) -> tuple[F64, F64, bool]:
-        f, s = _eekrs.roots(vec)
-        return f, s, True
-
-    def modes(self, vec: F64) -> tuple[F64, F64, F64, F64]:
-        return _eekrs.modes(vec)
-
-    def sweep_grid(
-        self, vec: F64, slots: list[int], values: list[F64], start: int, count: int, long: bool
-    ) -> dict[str, Any]:
-        return _eekrs.sweep_grid(vec, slots, values, start, count, long)
-
-    def evaluate_points(
-        self, vec: F64, slots: list[int], values: list[F64], start: int, count: int, long: bool
-    ) -> dict[str, Any]:
-        return _eekrs.evaluate_points(vec, slots, values, start, count, long)
-
+#: The clutch's Rust handle (:class:`~eekrs.models.protocol.Kernel`). The model is built into
+#: the kernel (``rust/src/kernel/clutch.rs``), so the handle holds nothing; a non-converged
+#: single point raises :class:`~eekrs.ConvergenceError`, so ``roots`` reports converged
+#: whenever it returns.
+ClutchKernel = _eekrs.ClutchKernel
 
 _KERNEL = ClutchKernel()
 

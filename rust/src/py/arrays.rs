@@ -1,14 +1,16 @@
-//! Single-point functions: matrices, roots, modes, derived geometry.
+//! The clutch's handle `ClutchKernel` and its single-point functions: matrices, roots,
+//! modes, derived geometry.
 
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1};
 use pyo3::prelude::*;
 
 use super::errors::to_pyerr;
+use super::handle::{handle_pymethods, Handle, RootArrays};
 use crate::kernel::clutch::matrices;
 use crate::kernel::damping::f_ref_hz;
 use crate::kernel::modes::clutch_modes;
 use crate::kernel::params::{ClutchParams, NPARAM};
-use crate::kernel::solve::clutch_roots;
+use crate::kernel::sweep::{ClutchModel, Model};
 use crate::kernel::KernelError;
 
 pub(super) fn params_from(py: Python<'_>, p: &PyReadonlyArray1<'_, f64>) -> PyResult<ClutchParams> {
@@ -22,7 +24,7 @@ pub(super) fn params_from(py: Python<'_>, p: &PyReadonlyArray1<'_, f64>) -> PyRe
     ClutchParams::from_array(arr).map_err(|e| to_pyerr(py, e))
 }
 
-fn no_convergence(py: Python<'_>) -> PyErr {
+pub(super) fn no_convergence(py: Python<'_>) -> PyErr {
     to_pyerr(py, KernelError::NoConvergence { point: 0 })
 }
 
@@ -48,13 +50,50 @@ pub fn matrices_py<'py>(
     ))
 }
 
+/// The paper's clutch as a model handle (`eekrs.models.clutch.ClutchKernel`). It holds
+/// nothing: the model is built into the kernel. A non-converged single point raises
+/// `ConvergenceError`, so `roots` reports converged whenever it returns.
+#[pyclass(name = "ClutchKernel", module = "eekrs", frozen)]
+pub struct PyClutchKernel;
+
+impl Handle for PyClutchKernel {
+    type Model = ClutchModel;
+    fn model(&self) -> &ClutchModel {
+        &ClutchModel
+    }
+    fn vector(&self, py: Python<'_>, v: &PyReadonlyArray1<'_, f64>) -> PyResult<Vec<f64>> {
+        params_from(py, v)?;
+        Ok(v.as_slice()?.to_vec())
+    }
+    fn roots<'py>(&self, py: Python<'py>, v: &[f64]) -> PyResult<RootArrays<'py>> {
+        let (mut f, mut s) = (vec![0.0; 6], vec![0.0; 6]);
+        if !ClutchModel.roots(v, &mut f, &mut s) {
+            return Err(no_convergence(py));
+        }
+        Ok((f.into_pyarray(py), s.into_pyarray(py), true))
+    }
+    fn modes<'py>(&self, py: Python<'py>, v: &[f64]) -> PyResult<ModeArrays<'py>> {
+        let v: &[f64; NPARAM] = v.try_into().map_err(|_| no_convergence(py))?;
+        let modes =
+            clutch_modes(&ClutchParams::from_array_unchecked(v)).map_err(|_| no_convergence(py))?;
+        mode_arrays(py, modes.iter().map(|m| (m.f_hz, m.sigma, &m.shape[..])))
+    }
+}
+
+handle_pymethods! {
+    PyClutchKernel {
+        #[new]
+        fn new() -> Self {
+            PyClutchKernel
+        }
+    }
+}
+
 /// `(f_hz, sigma)` of one point, ascending `f_hz`.
 #[pyfunction(name = "roots")]
 pub fn roots_py<'py>(py: Python<'py>, params: PyReadonlyArray1<'py, f64>) -> PyResult<Pair1<'py>> {
-    let p = params_from(py, &params)?;
-    let (mut f, mut s) = (vec![0.0; 6], vec![0.0; 6]);
-    clutch_roots(&p, &mut f, &mut s).map_err(|_| no_convergence(py))?;
-    Ok((f.into_pyarray(py), s.into_pyarray(py)))
+    let (f, s, _) = PyClutchKernel.roots(py, params)?;
+    Ok((f, s))
 }
 
 pub(super) type ModeArrays<'py> = (
@@ -90,9 +129,7 @@ pub fn modes_py<'py>(
     py: Python<'py>,
     params: PyReadonlyArray1<'py, f64>,
 ) -> PyResult<ModeArrays<'py>> {
-    let p = params_from(py, &params)?;
-    let modes = clutch_modes(&p).map_err(|_| no_convergence(py))?;
-    mode_arrays(py, modes.iter().map(|m| (m.f_hz, m.sigma, &m.shape[..])))
+    PyClutchKernel.modes(py, params)
 }
 
 /// `(m, m_f, I_x, I_y, r, J, f_ref)` of one point (`f_ref` in Hz: the given one, else the
@@ -105,4 +142,8 @@ pub fn derived_py(
     let p = params_from(py, &params)?;
     let d = p.derived();
     Ok((d.m, d.m_f, d.i_x, d.i_y, d.r, d.j, f_ref_hz(&p)))
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyClutchKernel>()
 }

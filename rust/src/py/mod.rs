@@ -7,6 +7,7 @@
 mod arrays;
 mod columns;
 mod errors;
+mod handle;
 mod linear;
 mod plate;
 mod run;
@@ -39,11 +40,10 @@ fn _eekrs(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(arrays::roots_py, m)?)?;
     m.add_function(wrap_pyfunction!(arrays::modes_py, m)?)?;
     m.add_function(wrap_pyfunction!(arrays::derived_py, m)?)?;
-    m.add_function(wrap_pyfunction!(run::sweep_grid_py, m)?)?;
-    m.add_function(wrap_pyfunction!(run::evaluate_points_py, m)?)?;
     m.add_function(wrap_pyfunction!(run::num_threads_py, m)?)?;
     m.add_function(wrap_pyfunction!(simd_path_py, m)?)?;
     m.add_function(wrap_pyfunction!(simd_note_py, m)?)?;
+    arrays::register(m)?;
     columns::register(m)?;
     time::register(m)?;
     linear::register(m)?;

@@ -13,12 +13,11 @@ use std::sync::{Arc, Mutex, MutexGuard};
 use super::columns::{release, reusable, to_numpy, Zeroable};
 use super::errors::to_pyerr;
 use crate::kernel::buffers::Reusable;
-use crate::kernel::params::{ClutchParams, NPARAM};
 use crate::kernel::roots::zeta_column;
 use crate::kernel::summary::SummaryColumns;
 use crate::kernel::sweep::{
-    axis_column, repeat_rows, run, run_summary, Axis, ClutchModel, Columns, Grid, Model,
-    PointSource, Scattered, CHUNK,
+    axis_column, repeat_rows, run, run_summary, Axis, Columns, Grid, Model, PointSource, Scattered,
+    CHUNK,
 };
 use crate::kernel::KernelError;
 
@@ -275,18 +274,6 @@ fn mode_column<T: Zeroable + Reusable + TryFrom<usize> + Send + Sync>(
     Ok(col)
 }
 
-fn base_of(py: Python<'_>, base: &PyReadonlyArray1<'_, f64>) -> PyResult<Vec<f64>> {
-    let v = base.as_slice()?.to_vec();
-    let arr: &[f64; NPARAM] = v.as_slice().try_into().map_err(|_| {
-        to_pyerr(
-            py,
-            KernelError::Shape(format!("expected {NPARAM} parameters, got {}", v.len())),
-        )
-    })?;
-    ClutchParams::from_array(arr).map_err(|e| to_pyerr(py, e))?;
-    Ok(v)
-}
-
 pub(super) fn axes_of<'a>(
     slots: &[usize],
     values: &'a [PyReadonlyArray1<'_, f64>],
@@ -325,57 +312,6 @@ pub(super) fn sweep_source<'py, Mo: Model>(
         let src = Scattered::new(base, axes).map_err(|e| to_pyerr(py, e))?;
         interruptible(py, model, &src, start, count, long)
     }
-}
-
-/// Points `start..start+count` of the cartesian grid (last axis fastest), as the columns
-/// of [`interruptible`].
-#[pyfunction(name = "sweep_grid")]
-pub fn sweep_grid_py<'py>(
-    py: Python<'py>,
-    base: PyReadonlyArray1<'py, f64>,
-    slots: Vec<usize>,
-    values: Vec<PyReadonlyArray1<'py, f64>>,
-    start: u64,
-    count: u64,
-    long: bool,
-) -> PyResult<Bound<'py, PyDict>> {
-    let base = base_of(py, &base)?;
-    sweep_source(
-        py,
-        &ClutchModel,
-        &base,
-        &slots,
-        &values,
-        start,
-        count,
-        long,
-        true,
-    )
-}
-
-/// Points `start..start+count` of equal-length columns.
-#[pyfunction(name = "evaluate_points")]
-pub fn evaluate_points_py<'py>(
-    py: Python<'py>,
-    base: PyReadonlyArray1<'py, f64>,
-    slots: Vec<usize>,
-    values: Vec<PyReadonlyArray1<'py, f64>>,
-    start: u64,
-    count: u64,
-    long: bool,
-) -> PyResult<Bound<'py, PyDict>> {
-    let base = base_of(py, &base)?;
-    sweep_source(
-        py,
-        &ClutchModel,
-        &base,
-        &slots,
-        &values,
-        start,
-        count,
-        long,
-        false,
-    )
 }
 
 /// Threads in the sweep pool; sets the count for later sweeps first when `n` is given
