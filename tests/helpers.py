@@ -9,6 +9,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+import pytest
 from scipy.optimize import linear_sum_assignment
 
 # Parameter ranges the reference tests sample from (SI units).
@@ -53,3 +54,46 @@ def matched_errors(got: np.ndarray, ref: np.ndarray) -> np.ndarray:
         rows, cols = linear_sum_assignment(cost)
         err[i, cols] = cost[rows, cols] / np.abs(ref[i, cols])
     return err
+
+
+class Worst(dict[str, float]):
+    """The worst value measured per key, printed at the end of a test module (run ``-s``)."""
+
+    def record(self, key: str, value: float) -> float:
+        """Keep ``value`` if it is the worst for ``key`` so far; return it."""
+        self[key] = max(self.get(key, 0.0), float(value))
+        return float(value)
+
+    def report(self, title: str) -> Any:
+        """A module-scoped autouse fixture that prints the worst values after the module.
+
+        Assign it to a module name (``_print_worst = WORST.report("...")``) for pytest to
+        find it.
+        """
+
+        @pytest.fixture(scope="module", autouse=True)
+        def _print_worst() -> Any:
+            yield
+            width = max((len(k) for k in self), default=0)
+            print(f"\n{title}")
+            for k, v in sorted(self.items()):
+                print(f"  {k:{width}s} {v:.3e}")
+
+        return _print_worst
+
+
+def kernel_points(
+    vec: np.ndarray, slots: list[int], values: list[np.ndarray], grid: bool
+) -> np.ndarray:
+    """The parameter vectors a NumPy ``Kernel`` stand-in sweeps, one row per point: the
+    cartesian grid of ``values`` (last axis fastest) or equal-length columns, in the slots
+    ``slots`` of ``vec`` (what ``sweep_grid`` / ``evaluate_points`` of the Rust handles do).
+    """
+    if grid:
+        cols = [m.ravel() for m in np.meshgrid(*values, indexing="ij")] if values else []
+    else:
+        cols = list(values)
+    ps = np.tile(vec, (cols[0].size if cols else 1, 1))
+    for s, c in zip(slots, cols, strict=True):
+        ps[:, s] = c
+    return ps

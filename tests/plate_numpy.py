@@ -15,6 +15,7 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
+from helpers import kernel_points
 from numpy.polynomial import legendre as leg
 from scipy import special as sp
 from scipy.linalg import eigh, eigvals
@@ -365,15 +366,7 @@ class NumpyPlateKernel:
         return lam.imag / (2 * np.pi), lam.real, shapes.real.copy(), shapes.imag.copy()
 
     def _run(self, vec, slots, values, start, count, long, grid):  # type: ignore[no-untyped-def]
-        if grid:
-            cols = [m.ravel() for m in np.meshgrid(*values, indexing="ij")] if values else []
-        else:
-            cols = list(values)
-        total = cols[0].size if cols else 1
-        ps = np.tile(vec, (total, 1))
-        for s, c in zip(slots, cols, strict=True):
-            ps[:, s] = c
-        ps = ps[start : start + count]
+        ps = kernel_points(vec, slots, values, grid)[start : start + count]
         n = self.n_dof
         lam = np.array([self._lam(p) for p in ps])
         rep = n if long else 1

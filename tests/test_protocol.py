@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 import polars as pl
 import pytest
+from helpers import kernel_points
 
 import eekrs
 from eekrs.models.protocol import Arrays, Model
@@ -39,20 +40,8 @@ class NumpyKernel:
         shapes = shapes / shapes[np.arange(2), np.argmax(np.abs(shapes), axis=1)][:, None]
         return lam.imag / (2 * np.pi), lam.real, shapes.real.copy(), shapes.imag.copy()
 
-    def _points(self, vec: F64, slots: list[int], values: list[F64], grid: bool) -> F64:
-        if grid:
-            mesh = np.meshgrid(*values, indexing="ij") if values else []
-            cols = [m.ravel() for m in mesh]
-        else:
-            cols = list(values)
-        n = cols[0].size if cols else 1
-        ps = np.tile(vec, (n, 1))
-        for s, c in zip(slots, cols, strict=True):
-            ps[:, s] = c
-        return ps
-
     def _run(self, vec, slots, values, start, count, long, grid):
-        ps = self._points(vec, slots, values, grid)[start : start + count]
+        ps = kernel_points(vec, slots, values, grid)[start : start + count]
         lam = np.array([_lam(p)[0] for p in ps]).reshape(count, 2)
         rep = 2 if long else 1
         out: dict[str, Any] = {f"axis{k}": np.repeat(ps[:, s], rep) for k, s in enumerate(slots)}

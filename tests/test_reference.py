@@ -10,8 +10,8 @@ from typing import Any
 import numpy as np
 import numpy_model as nm
 import pytest
+from helpers import Worst, random_points
 from helpers import matched_errors as _matched_errors
-from helpers import random_points
 
 import eekrs
 
@@ -21,19 +21,9 @@ TOL_REGULAR = 1e-9  # |diff| <= TOL * |lambda| away from coalescence
 TOL_COALESCE = 1e-6  # near an exceptional point: sqrt(eps)-type sensitivity
 COALESCE_GAP = 1e-6  # relative nu gap that counts as "near coalescence"
 
-WORST: dict[str, float] = {}
-
-
-@pytest.fixture(scope="module", autouse=True)
-def _print_worst() -> Any:
-    yield
-    print("\nworst relative errors vs numpy (|d lambda| / |lambda| unless noted):")
-    for k, v in sorted(WORST.items()):
-        print(f"  {k:40s} {v:.3e}")
-
-
-def _record(key: str, value: float) -> None:
-    WORST[key] = max(WORST.get(key, 0.0), float(value))
+WORST = Worst()
+_record = WORST.record
+_print_worst = WORST.report("worst relative errors vs numpy (|d lambda| / |lambda| unless noted):")
 
 
 def _points(seed: int) -> list[dict[str, Any]]:

@@ -15,7 +15,7 @@ import numpy as np
 import numpy_model as nm
 import polars as pl
 import pytest
-from helpers import matched_errors, random_points
+from helpers import Worst, matched_errors, random_points
 
 import eekrs
 from eekrs.models.params import PARAM_NAMES, ZETA_MODES
@@ -23,20 +23,9 @@ from eekrs.models.params import PARAM_NAMES, ZETA_MODES
 RPM = 2 * np.pi / 60  # rad/s per rpm
 G = dict(mu=0.35, k_f=33.1e6, k_c=27.7e6, gamma=0.9, r_i=0.0733, r_o=0.1295, l=0.00585, rho=7300.0)
 TOL = 1e-10  # |d lambda| / |lambda| against the NumPy model
-WORST: dict[str, float] = {}
-
-
-@pytest.fixture(scope="module", autouse=True)
-def _print_worst() -> Any:
-    yield
-    print("\nworst relative errors (issue 18):")
-    for k, v in sorted(WORST.items()):
-        print(f"  {k:44s} {v:.3e}")
-
-
-def _record(key: str, value: float) -> float:
-    WORST[key] = max(WORST.get(key, 0.0), float(value))
-    return float(value)
+WORST = Worst()
+_record = WORST.record
+_print_worst = WORST.report("worst relative errors (issue 18):")
 
 
 def _lam(df: pl.DataFrame) -> np.ndarray:
