@@ -10,18 +10,47 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any
 
 from eekrs.errors import GridTooLargeError, InvalidParameterError
 from eekrs.models.protocol import Arrays, Model
 
-__all__ = ["DEFAULT_CHUNK", "check_chunk_points", "check_columns", "check_grid", "guard_size"]
+__all__ = [
+    "DEFAULT_CHUNK",
+    "Job",
+    "check_chunk_points",
+    "check_columns",
+    "check_grid",
+    "guard_size",
+]
 
 # Points per chunk of a streamed (out=) or distributed sweep; also the kernel's batch.
 DEFAULT_CHUNK = 1 << 17
 # Bytes held per long-format row while a frame is built: f_hz, sigma, point, mode,
 # converged, plus one Float64 per parameter column.
 _ROW_BYTES = 8 + 8 + 8 + 1 + 1
+
+
+@dataclass(frozen=True)
+class Job:
+    """What one sweep (``grid``: the cartesian grid of ``arrays``) or evaluation (equal-length
+    columns) computes, validated by :func:`check_grid` or :func:`check_columns`: ``n``
+    points of ``model``, long or ``summary`` format. The local and the Dask path take it.
+    """
+
+    model: Model
+    arrays: Arrays
+    grid: bool
+    n: int
+    summary: bool
+
+    def meta(self) -> dict[str, Any]:
+        """The description stored with the result (parquet metadata, Dask manifest); a
+        sweep's axis values, an evaluation's column names only."""
+        axes = {k: (v.tolist() if self.grid else None) for k, v in self.arrays.items()}
+        kind = "sweep" if self.grid else "evaluate"
+        return {"kind": kind, "base": self.model.meta(), "axes": axes, "summary": self.summary}
 
 
 def check_grid(model: Model, axes: Mapping[str, Any]) -> tuple[Arrays, int]:

@@ -34,7 +34,7 @@ import polars as pl
 import pyarrow.parquet as pq
 
 from eekrs import _eekrs
-from eekrs.engine.checks import check_chunk_points
+from eekrs.engine.checks import Job, check_chunk_points
 from eekrs.engine.columns import solve_chunk
 from eekrs.engine.progress import progress
 from eekrs.errors import InvalidParameterError
@@ -181,23 +181,20 @@ def _done(path: Path, rows: int) -> bool:
 
 def run_distributed(
     client: Any,
-    model: Model,
-    arrays: Arrays,
-    grid: bool,
-    n: int,
+    job: Job,
     *,
     out: str | os.PathLike[str] | None,
-    summary: bool,
     chunk_points: int | None,
-    meta: dict[str, Any],
 ) -> pl.LazyFrame:
     """Compute the missing chunks of ``out`` on the cluster; a LazyFrame over all of them.
 
     Called by :func:`eekrs.sweep` and :func:`eekrs.evaluate` with ``client=`` after they have
-    validated the axes (:mod:`eekrs.engine.checks`); ``meta`` is what the local path stores
-    in its parquet file. Chunks done are shown by a tqdm bar on stderr.
+    validated the axes (:mod:`eekrs.engine.checks`); ``job.meta()`` is what the local path
+    stores in its parquet file. Chunks done are shown by a tqdm bar on stderr.
     """
     _check_client(client)
+    model, arrays, grid, n, summary = job.model, job.arrays, job.grid, job.n, job.summary
+    meta = job.meta()
     directory = _directory(out)
     size = check_chunk_points(chunk_points)
     wanted = {

@@ -33,6 +33,7 @@ from typing import Any, overload
 import polars as pl
 
 from eekrs.engine.checks import (
+    Job,
     check_chunk_points,
     check_columns,
     check_grid,
@@ -42,22 +43,17 @@ from eekrs.engine.columns import solve_chunk
 from eekrs.engine.threads import simd_notice
 from eekrs.errors import InvalidParameterError
 from eekrs.io.parquet import atomic_writer
-from eekrs.models.protocol import Arrays, Model, as_model
+from eekrs.models.protocol import Model, as_model
 
 __all__ = ["evaluate", "sweep"]
 
 
 def _run(
-    model: Model,
-    arrays: Arrays,
-    grid: bool,
-    n: int,
+    job: Job,
     *,
     out: str | os.PathLike[str] | None,
-    summary: bool,
     chunk_points: int | None,
     client: Any,
-    meta: dict[str, Any],
     post: Callable[[pl.DataFrame], pl.DataFrame] | None = None,
 ) -> pl.DataFrame | pl.LazyFrame:
     """The one path of sweeps and evaluations: in memory, streamed to parquet, or on Dask."""
@@ -66,35 +62,21 @@ def _run(
     if client is not None:
         from eekrs.engine.distributed import run_distributed
 
-        return run_distributed(
-            client,
-            model,
-            arrays,
-            grid,
-            n,
-            out=out,
-            summary=summary,
-            chunk_points=chunk_points,
-            meta=meta,
-        )
+        return run_distributed(client, job, out=out, chunk_points=chunk_points)
+    model, arrays, n = job.model, job.arrays, job.n
     names, vals = list(arrays), list(arrays.values())
 
     def compute(start: int, stop: int) -> pl.DataFrame:
-        df = solve_chunk(model, names, vals, grid, start, stop - start, summary)
+        df = solve_chunk(model, names, vals, job.grid, start, stop - start, job.summary)
         return post(df) if post is not None else df
 
     if out is None:
-        guard_size(n, model.n_modes, len(arrays), summary)
+        guard_size(n, model.n_modes, len(arrays), job.summary)
         return compute(0, n)
-    with atomic_writer(out, meta) as write:
+    with atomic_writer(out, job.meta()) as write:
         for start in range(0, n, size):
             write(compute(start, min(n, start + size)))
     return pl.scan_parquet(Path(out))
-
-
-def _meta(kind: str, model: Model, arrays: Arrays, summary: bool, with_values: bool) -> dict:
-    axes: dict[str, Any] = {k: (v.tolist() if with_values else None) for k, v in arrays.items()}
-    return {"kind": kind, "base": model.meta(), "axes": axes, "summary": summary}
 
 
 @overload
@@ -193,18 +175,8 @@ def sweep(
         def post(df: pl.DataFrame) -> pl.DataFrame:
             return track_frame(model, df, next(iter(arrays)))
 
-    return _run(
-        model,
-        arrays,
-        True,
-        n,
-        out=out,
-        summary=summary,
-        chunk_points=chunk_points,
-        client=client,
-        meta=_meta("sweep", model, arrays, summary, True),
-        post=post,
-    )
+    job = Job(model, arrays, grid=True, n=n, summary=summary)
+    return _run(job, out=out, chunk_points=chunk_points, client=client, post=post)
 
 
 @overload
@@ -254,14 +226,5 @@ def evaluate(
     """
     model = as_model(base)
     arrays, n = check_columns(model, columns)
-    return _run(
-        model,
-        arrays,
-        False,
-        n,
-        out=out,
-        summary=summary,
-        chunk_points=chunk_points,
-        client=client,
-        meta=_meta("evaluate", model, arrays, summary, False),
-    )
+    job = Job(model, arrays, grid=False, n=n, summary=summary)
+    return _run(job, out=out, chunk_points=chunk_points, client=client)
