@@ -336,6 +336,15 @@ def thread_pairs(n: int, counts_: list[int], rounds: int) -> dict[str, dict[int,
     return out
 
 
+def scaling_head(title: str, rates: list[str], ups: list[str], per_up: int) -> None:
+    """The heading and head of a thread-scaling table: a format column, one points/s column
+    per thread count, ``per_up`` columns per thread count beyond the first."""
+    print()
+    print(f"### {title}")
+    print(f"| format | {' | '.join(rates)} | {' | '.join(ups)} |")
+    print("|---|" + "---:|" * (len(rates) + per_up * (len(rates) - 1)))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(
         description=__doc__.splitlines()[0], formatter_class=argparse.RawDescriptionHelpFormatter
@@ -455,15 +464,13 @@ def main() -> None:
 
     if thr is not None:
         t0 = a.threads[0]
-        print()
-        print(
-            f"### Thread scaling ({a.thread_points:,} points, in memory, a fresh process "
-            f"per run, median of {a.thread_runs})"
+        scaling_head(
+            f"Thread scaling ({a.thread_points:,} points, in memory, a fresh process per run, "
+            f"median of {a.thread_runs})",
+            [f"RAYON_NUM_THREADS={t} points/s" for t in a.threads],
+            [f"speed-up {t}/{t0} | paired {t}/{t0}" for t in a.threads[1:]],
+            2,
         )
-        cols = " | ".join(f"RAYON_NUM_THREADS={t} points/s" for t in a.threads)
-        ups = " | ".join(f"speed-up {t}/{t0} | paired {t}/{t0}" for t in a.threads[1:])
-        print(f"| format | {cols} | {ups} |")
-        print("|---|" + "---:|" * (3 * len(a.threads) - 2))
         for name in ("long", "summary"):
             med = {t: statistics.median(thr[t][name]) for t in a.threads}
             rates = " | ".join(f"{a.thread_points / med[t]:,.0f}" for t in a.threads)
@@ -479,18 +486,16 @@ def main() -> None:
 
     if pairs is not None:
         t0 = a.threads[0]
-        print()
-        print(
-            f"### Thread scaling in one process ({a.pair_points:,} points, in memory, "
-            f"eekrs.num_threads alternated call by call, {a.pair_rounds} rounds)"
+        scaling_head(
+            f"Thread scaling in one process ({a.pair_points:,} points, in memory, "
+            f"eekrs.num_threads alternated call by call, {a.pair_rounds} rounds)",
+            [f"{t} thread{'s' * (t > 1)} points/s" for t in a.threads],
+            [
+                f"ratio of medians {t}/{t0} | median of ratios {t}/{t0} | quartiles"
+                for t in a.threads[1:]
+            ],
+            3,
         )
-        cols = " | ".join(f"{t} thread{'s' * (t > 1)} points/s" for t in a.threads)
-        ups = " | ".join(
-            f"ratio of medians {t}/{t0} | median of ratios {t}/{t0} | quartiles"
-            for t in a.threads[1:]
-        )
-        print(f"| format | {cols} | {ups} |")
-        print("|---|" + "---:|" * (4 * len(a.threads) - 3))
         for name, times in pairs.items():
             med = {t: statistics.median(times[t]) for t in a.threads}
             rates = " | ".join(f"{a.pair_points / med[t]:,.0f}" for t in a.threads)
