@@ -336,13 +336,36 @@ def thread_pairs(n: int, counts_: list[int], rounds: int) -> dict[str, dict[int,
     return out
 
 
-def scaling_head(title: str, rates: list[str], ups: list[str], per_up: int) -> None:
-    """The heading and head of a thread-scaling table: a format column, one points/s column
-    per thread count, ``per_up`` columns per thread count beyond the first."""
+def scaling_table(
+    title: str,
+    rates: list[str],
+    ups: list[str],
+    rows: dict[str, dict[int, list[float]]],
+    points: int,
+    *,
+    quartiles: bool,
+) -> None:
+    """A thread-scaling table: per format (``rows``: wall times per thread count, the first
+    count the reference) points/s at each count, then per further count the ratio of the
+    medians and the median of the paired ratios (with ``quartiles``, their quartiles)."""
+    threads = list(next(iter(rows.values())))
+    t0 = threads[0]
     print()
     print(f"### {title}")
     print(f"| format | {' | '.join(rates)} | {' | '.join(ups)} |")
-    print("|---|" + "---:|" * (len(rates) + per_up * (len(rates) - 1)))
+    print("|---|" + "---:|" * (len(rates) + (3 if quartiles else 2) * (len(rates) - 1)))
+    for name, times in rows.items():
+        med = {t: statistics.median(times[t]) for t in threads}
+        cells = [f"{points / med[t]:,.0f}" for t in threads]
+        for t in threads[1:]:
+            r = [x / y for x, y in zip(times[t0], times[t], strict=True)]
+            if quartiles:
+                q1, q2, q3 = np.quantile(r, [0.25, 0.5, 0.75])
+                cells.append(f"{med[t0] / med[t]:.2f}x | {q2:.2f}x | {q1:.2f}-{q3:.2f}")
+            else:
+                cells.append(f"{med[t0] / med[t]:.2f}x | {statistics.median(r):.2f}x")
+        print(f"| {name} | {' | '.join(cells)} |")
+    print("(target: >= 1.8x at 2 threads)")
 
 
 def main() -> None:
@@ -464,29 +487,19 @@ def main() -> None:
 
     if thr is not None:
         t0 = a.threads[0]
-        scaling_head(
+        scaling_table(
             f"Thread scaling ({a.thread_points:,} points, in memory, a fresh process per run, "
             f"median of {a.thread_runs})",
             [f"RAYON_NUM_THREADS={t} points/s" for t in a.threads],
             [f"speed-up {t}/{t0} | paired {t}/{t0}" for t in a.threads[1:]],
-            2,
+            {name: {t: thr[t][name] for t in a.threads} for name in ("long", "summary")},
+            a.thread_points,
+            quartiles=False,
         )
-        for name in ("long", "summary"):
-            med = {t: statistics.median(thr[t][name]) for t in a.threads}
-            rates = " | ".join(f"{a.thread_points / med[t]:,.0f}" for t in a.threads)
-            paired = {
-                t: statistics.median(
-                    x / y for x, y in zip(thr[t0][name], thr[t][name], strict=True)
-                )
-                for t in a.threads[1:]
-            }
-            sp = " | ".join(f"{med[t0] / med[t]:.2f}x | {paired[t]:.2f}x" for t in a.threads[1:])
-            print(f"| {name} | {rates} | {sp} |")
-        print("(target: >= 1.8x at 2 threads)")
 
     if pairs is not None:
         t0 = a.threads[0]
-        scaling_head(
+        scaling_table(
             f"Thread scaling in one process ({a.pair_points:,} points, in memory, "
             f"eekrs.num_threads alternated call by call, {a.pair_rounds} rounds)",
             [f"{t} thread{'s' * (t > 1)} points/s" for t in a.threads],
@@ -494,18 +507,10 @@ def main() -> None:
                 f"ratio of medians {t}/{t0} | median of ratios {t}/{t0} | quartiles"
                 for t in a.threads[1:]
             ],
-            3,
+            pairs,
+            a.pair_points,
+            quartiles=True,
         )
-        for name, times in pairs.items():
-            med = {t: statistics.median(times[t]) for t in a.threads}
-            rates = " | ".join(f"{a.pair_points / med[t]:,.0f}" for t in a.threads)
-            cells = []
-            for t in a.threads[1:]:
-                r = [x / y for x, y in zip(times[t0], times[t], strict=True)]
-                q1, q2, q3 = np.quantile(r, [0.25, 0.5, 0.75])
-                cells.append(f"{med[t0] / med[t]:.2f}x | {q2:.2f}x | {q1:.2f}-{q3:.2f}")
-            print(f"| {name} | {rates} | {' | '.join(cells)} |")
-        print("(target: >= 1.8x at 2 threads)")
 
 
 if __name__ == "__main__":
