@@ -112,27 +112,28 @@ pub(crate) fn cholesky(a: &mut [f64], n: usize) -> bool {
     true
 }
 
+/// `x <- L^-1 x` by forward substitution for the lower-triangular `l` (row-major,
+/// `n x n`), where `x_i` is `a[at(i)]` (a column or a row of `a`).
+#[inline(always)]
+fn forward_substitute(l: &[f64], a: &mut [f64], n: usize, at: impl Fn(usize) -> usize) {
+    for i in 0..n {
+        let mut s = a[at(i)];
+        for k in 0..i {
+            s -= l[i * n + k] * a[at(k)];
+        }
+        a[at(i)] = s / l[i * n + i];
+    }
+}
+
 /// `a <- L^-1 a L^-T` for the lower-triangular `l` (row-major, `n x n`).
 pub(crate) fn congruence(l: &[f64], a: &mut [f64], n: usize) {
     // columns: a <- L^-1 a
     for j in 0..n {
-        for i in 0..n {
-            let mut s = a[i * n + j];
-            for k in 0..i {
-                s -= l[i * n + k] * a[k * n + j];
-            }
-            a[i * n + j] = s / l[i * n + i];
-        }
+        forward_substitute(l, a, n, |i| i * n + j);
     }
     // rows: a <- a L^-T, i.e. L a_r^T = a_r^T for each row r
     for r in 0..n {
-        for i in 0..n {
-            let mut s = a[r * n + i];
-            for k in 0..i {
-                s -= l[i * n + k] * a[r * n + k];
-            }
-            a[r * n + i] = s / l[i * n + i];
-        }
+        forward_substitute(l, a, n, |i| r * n + i);
     }
 }
 

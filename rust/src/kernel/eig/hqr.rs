@@ -241,6 +241,33 @@ fn eig_core<M: SqMat>(
     }
 }
 
+/// Applies `P = I - u u^T / h` (`u` the entries `m..n` of column `col`, `hinv = 1/h`) to
+/// the vectors `o in outer` of `a`, each with entries `at(o, k)` for `k in m..n`: a column
+/// (`P A`, from the left) or a row (`A P`, from the right).
+#[inline(always)]
+fn reflect<M: SqMat>(
+    a: &mut M,
+    col: usize,
+    m: usize,
+    hinv: f64,
+    outer: std::ops::Range<usize>,
+    at: impl Fn(usize, usize) -> (usize, usize),
+) {
+    let n = a.dim();
+    for o in outer {
+        let mut f = 0.0;
+        for k in m..n {
+            let (i, j) = at(o, k);
+            f += a.at(k, col) * a.at(i, j);
+        }
+        let f = f * hinv;
+        for k in m..n {
+            let (i, j) = at(o, k);
+            a.set(i, j, a.at(i, j) - f * a.at(k, col));
+        }
+    }
+}
+
 /// Householder reduction to upper Hessenberg form, `Q^T A Q`.
 ///
 /// Householder rather than stabilised elementary transformations (EISPACK `elmhes`):
@@ -286,27 +313,9 @@ fn hessenberg_householder<M: SqMat>(a: &mut M) {
         a.set(m, col, um - g);
         let hinv = 1.0 / h;
         // Left: rows m..n, columns m..n (column `col` is set explicitly below).
-        for j in m..n {
-            let mut f = 0.0;
-            for i in m..n {
-                f += a.at(i, col) * a.at(i, j);
-            }
-            let f = f * hinv;
-            for i in m..n {
-                a.set(i, j, a.at(i, j) - f * a.at(i, col));
-            }
-        }
+        reflect(a, col, m, hinv, m..n, |j, i| (i, j));
         // Right: all rows, columns m..n.
-        for i in 0..n {
-            let mut f = 0.0;
-            for j in m..n {
-                f += a.at(j, col) * a.at(i, j);
-            }
-            let f = f * hinv;
-            for j in m..n {
-                a.set(i, j, a.at(i, j) - f * a.at(j, col));
-            }
-        }
+        reflect(a, col, m, hinv, 0..n, |i, j| (i, j));
         a.set(m, col, scale * g);
         for i in m + 1..n {
             a.set(i, col, 0.0);
