@@ -606,15 +606,23 @@ fn iteration_budget_is_respected_on_hard_cases() {
     }
 }
 
-mod prop {
+pub(crate) mod prop {
     use super::super::*;
     use proptest::prelude::*;
 
-    fn entry() -> impl Strategy<Value = f64> {
+    /// Matrix entries of every scale: mostly in (-1, 1), some times 10^(-300..300), zeros.
+    pub(crate) fn scaled_entry() -> impl Strategy<Value = f64> {
         prop_oneof![
             4 => -1.0f64..1.0,
             2 => (-1.0f64..1.0, -300i32..300).prop_map(|(m, e)| m * 10f64.powi(e)),
             1 => Just(0.0),
+        ]
+    }
+
+    /// [`scaled_entry`] and any finite value (normal, subnormal, zero).
+    fn entry() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            7 => scaled_entry(),
             1 => proptest::num::f64::NORMAL | proptest::num::f64::SUBNORMAL | proptest::num::f64::ZERO,
         ]
     }

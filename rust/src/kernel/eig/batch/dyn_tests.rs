@@ -4,6 +4,7 @@
 
 use super::super::hqr::eigvals_dyn;
 use super::super::hqr::tests::Rng;
+use super::tests::disagreement;
 use super::*;
 
 const L: usize = 8;
@@ -13,29 +14,6 @@ fn paths() -> Vec<Path> {
         .into_iter()
         .filter(|p| p.available())
         .collect()
-}
-
-/// Greedy matching distance of two spectra, relative to the spectral radius of `a`.
-fn disagreement(a: &[(f64, f64)], b: &[(f64, f64)]) -> f64 {
-    let scale = a.iter().map(|z| z.0.hypot(z.1)).fold(0.0, f64::max);
-    let mut used = vec![false; b.len()];
-    let mut worst = 0.0f64;
-    for x in a {
-        let mut best = (f64::INFINITY, 0);
-        for (j, y) in b.iter().enumerate() {
-            let d = (x.0 - y.0).hypot(x.1 - y.1);
-            if !used[j] && d < best.0 {
-                best = (d, j);
-            }
-        }
-        used[best.1] = true;
-        worst = worst.max(best.0);
-    }
-    if scale == 0.0 {
-        worst
-    } else {
-        worst / scale
-    }
 }
 
 fn random(r: &mut Rng, n: usize) -> Vec<f64> {
@@ -210,11 +188,7 @@ fn same_bits_as_const_instantiation() {
                 let (re, im, ok) = solve(path, N, &mats);
                 let mut h = SoaBatch::<N, L>::zeroed();
                 for (p, m) in mats.iter().enumerate() {
-                    for i in 0..N {
-                        for j in 0..N {
-                            h.0[i][j][p] = m[i * N + j];
-                        }
-                    }
+                    h.set_lane(p, m);
                 }
                 let (mut re2, mut im2, mut ok2) = ([[0.0; N]; L], [[0.0; N]; L], [false; L]);
                 eigvals_soa_on(path, &mut h, &mut re2, &mut im2, &mut ok2);

@@ -69,6 +69,19 @@ impl<const N: usize, const L: usize> SoaBatch<N, L> {
     pub fn zeroed() -> Self {
         SoaBatch([[[0.0; L]; N]; N])
     }
+
+    /// Lane `p` := the row-major `N x N` matrix `a` (`a.len() == N^2`), as
+    /// [`DynBatch::set_lane`].
+    pub fn set_lane(&mut self, p: usize, a: &[f64]) {
+        assert!(
+            p < L && a.len() == N * N,
+            "lane {p} of {L}, {} entries",
+            a.len()
+        );
+        for (x, &v) in self.0.iter_mut().flatten().zip(a) {
+            x[p] = v;
+        }
+    }
 }
 
 /// Eight `f64` on a cache line: the unit of [`DynBatch`]'s storage.

@@ -6,8 +6,9 @@ use super::*;
 
 type C = (f64, f64);
 
-/// Greedy matching of two eigenvalue lists; max |difference| / max(1e-300, max |lambda|).
-fn disagreement(a: &[C], b: &[C]) -> f64 {
+/// Greedy matching of two eigenvalue lists: the largest distance of matched pairs,
+/// relative to the spectral radius of `a` (absolute when that is 0).
+pub(super) fn disagreement(a: &[C], b: &[C]) -> f64 {
     let scale = a.iter().map(|z| z.0.hypot(z.1)).fold(0.0, f64::max);
     let mut used = vec![false; b.len()];
     let mut worst = 0.0f64;
@@ -375,14 +376,14 @@ fn lanes_are_independent() {
 }
 
 mod prop {
+    use super::super::super::hqr::tests::prop::scaled_entry;
     use super::super::*;
     use proptest::prelude::*;
 
+    /// The scalar solver's entries ([`scaled_entry`]), NaN and any bit pattern.
     fn entry() -> impl Strategy<Value = f64> {
         prop_oneof![
-            4 => -1.0f64..1.0,
-            2 => (-1.0f64..1.0, -300i32..300).prop_map(|(m, e)| m * 10f64.powi(e)),
-            1 => Just(0.0),
+            7 => scaled_entry(),
             1 => Just(f64::NAN),
             1 => proptest::num::f64::ANY,
         ]
