@@ -123,16 +123,22 @@ def check_scalar(name: str, value: Any) -> float:
     return v
 
 
-def check_array(name: str, values: Any) -> npt.NDArray[np.float64]:
-    """A contiguous float64 1-D copy of ``values``, every element checked."""
+def check_numbers(name: str, values: Any, allowed_text: str) -> None:
+    """Raise InvalidParameterError at the first element of the axis ``values`` that is not a
+    real number (a str, bool or None), as :func:`check_number` does for one value."""
     raw = np.asarray(values, dtype=object) if not isinstance(values, np.ndarray) else values
     if raw.dtype == object or raw.dtype.kind not in "fiu":
         flat = raw.ravel() if raw.ndim else raw.reshape(1)
         for i, x in enumerate(flat):
             if not _is_number(x):
                 raise InvalidParameterError(
-                    f"axis {name}[{i}] = {x!r} is not a number; allowed: {allowed(name)}"
+                    f"axis {name}[{i}] = {x!r} is not a number; allowed: {allowed_text}"
                 )
+
+
+def check_array(name: str, values: Any) -> npt.NDArray[np.float64]:
+    """A contiguous float64 1-D copy of ``values``, every element checked."""
+    check_numbers(name, values, allowed(name))
     try:
         a = np.ascontiguousarray(values, dtype=np.float64)
     except (TypeError, ValueError):

@@ -26,7 +26,7 @@ import numpy.typing as npt
 from eekrs import _eekrs
 from eekrs.errors import EekrsError, InvalidParameterError
 from eekrs.models.clutch import ETA_CUSHION, ETA_PLATE_G, ETA_PLATE_V, YOUNG_RATIO_V_G
-from eekrs.models.params import check_name
+from eekrs.models.params import check_name, check_number, check_numbers
 from eekrs.models.protocol import Arrays, Kernel, Model
 
 __all__ = [
@@ -95,17 +95,9 @@ def _bad(name: str, a: F64) -> npt.NDArray[np.bool_]:
     return bad
 
 
-def _is_number(v: Any) -> bool:
-    return isinstance(v, int | float | np.floating | np.integer) and not isinstance(
-        v, bool | np.bool_
-    )
-
-
 def _scalar(name: str, v: Any) -> float:
     _, _, _, _, _, meaning = _RANGES[name]
-    if not _is_number(v):
-        raise InvalidParameterError(f"{name} = {v!r} is not a number; allowed: {_allowed(name)}")
-    x = float(v)
+    x = check_number(name, v, _allowed(name))
     if _bad(name, np.array([x]))[0]:
         raise InvalidParameterError(
             f"{name} = {x!r} ({meaning}) is invalid; allowed: {_allowed(name)}"
@@ -114,14 +106,7 @@ def _scalar(name: str, v: Any) -> float:
 
 
 def _array(name: str, values: Any) -> F64:
-    raw = values if isinstance(values, np.ndarray) else np.asarray(values, dtype=object)
-    if raw.dtype == object or raw.dtype.kind not in "fiu":
-        flat = raw.ravel() if raw.ndim else raw.reshape(1)
-        for i, x in enumerate(flat):
-            if not _is_number(x):
-                raise InvalidParameterError(
-                    f"axis {name}[{i}] = {x!r} is not a number; allowed: {_allowed(name)}"
-                )
+    check_numbers(name, values, _allowed(name))
     a = np.ascontiguousarray(values, dtype=np.float64)
     a = a.reshape(1) if a.ndim == 0 else a
     if a.ndim != 1 or a.size == 0:
