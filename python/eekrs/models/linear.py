@@ -11,6 +11,7 @@ point where it is not is reported as not converged (NaN roots).
 
 from __future__ import annotations
 
+import functools
 import keyword
 import math
 import numbers
@@ -195,7 +196,10 @@ class LinearModel(Model):
     def __reduce__(self) -> tuple[Any, ...]:
         # the kernel handle is not picklable: rebuild it from the matrices (Dask workers)
         d = self._d
-        return (_rebuild, (self._m, self._k, self._c, self._defaults, d["dM"], d["dC"], d["dK"]))
+        rebuild = functools.partial(
+            LinearModel, params=self._defaults, dM=d["dM"], dC=d["dC"], dK=d["dK"]
+        )
+        return (rebuild, (self._m, self._k, self._c))
 
     # -- properties ----------------------------------------------------------------------
     @property
@@ -348,15 +352,3 @@ class LinearModel(Model):
     def __repr__(self) -> str:
         kind = "damped" if self._damped else "undamped"
         return f"LinearModel(n={self._n}, {kind}, params={self._defaults!r})"
-
-
-def _rebuild(
-    m: Array,
-    k: Array,
-    c: Array | None,
-    params: dict[str, float],
-    dm: dict[str, Array],
-    dc: dict[str, Array],
-    dk: dict[str, Array],
-) -> LinearModel:
-    return LinearModel(m, k, c, params=params, dM=dm, dC=dc, dK=dk)
