@@ -92,6 +92,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -338,22 +339,26 @@ def thread_pairs(n: int, counts_: list[int], rounds: int) -> dict[str, dict[int,
 
 def scaling_table(
     title: str,
-    rates: list[str],
-    ups: list[str],
     rows: dict[str, dict[int, list[float]]],
     points: int,
     *,
-    quartiles: bool,
+    rate_head: Callable[[int], str],
+    quartiles: bool = False,
 ) -> None:
     """A thread-scaling table: per format (``rows``: wall times per thread count, the first
-    count the reference) points/s at each count, then per further count the ratio of the
-    medians and the median of the paired ratios (with ``quartiles``, their quartiles)."""
+    count the reference) points/s at each count (``rate_head(t)`` heads the column), then
+    per further count the ratio of the medians and the median of the paired ratios (with
+    ``quartiles``, their quartiles)."""
     threads = list(next(iter(rows.values())))
     t0 = threads[0]
+    ups = [
+        f"ratio of medians {t}/{t0} | median of ratios {t}/{t0}" + " | quartiles" * quartiles
+        for t in threads[1:]
+    ]
     print()
     print(f"### {title}")
-    print(f"| format | {' | '.join(rates)} | {' | '.join(ups)} |")
-    print("|---|" + "---:|" * (len(rates) + (3 if quartiles else 2) * (len(rates) - 1)))
+    print(f"| format | {' | '.join(rate_head(t) for t in threads)} | {' | '.join(ups)} |")
+    print("|---|" + "---:|" * (len(threads) + (3 if quartiles else 2) * (len(threads) - 1)))
     for name, times in rows.items():
         med = {t: statistics.median(times[t]) for t in threads}
         cells = [f"{points / med[t]:,.0f}" for t in threads]
@@ -486,29 +491,21 @@ def main() -> None:
             )
 
     if thr is not None:
-        t0 = a.threads[0]
         scaling_table(
             f"Thread scaling ({a.thread_points:,} points, in memory, a fresh process per run, "
             f"median of {a.thread_runs})",
-            [f"RAYON_NUM_THREADS={t} points/s" for t in a.threads],
-            [f"speed-up {t}/{t0} | paired {t}/{t0}" for t in a.threads[1:]],
             {name: {t: thr[t][name] for t in a.threads} for name in ("long", "summary")},
             a.thread_points,
-            quartiles=False,
+            rate_head=lambda t: f"RAYON_NUM_THREADS={t} points/s",
         )
 
     if pairs is not None:
-        t0 = a.threads[0]
         scaling_table(
             f"Thread scaling in one process ({a.pair_points:,} points, in memory, "
             f"eekrs.num_threads alternated call by call, {a.pair_rounds} rounds)",
-            [f"{t} thread{'s' * (t > 1)} points/s" for t in a.threads],
-            [
-                f"ratio of medians {t}/{t0} | median of ratios {t}/{t0} | quartiles"
-                for t in a.threads[1:]
-            ],
             pairs,
             a.pair_points,
+            rate_head=lambda t: f"{t} thread{'s' * (t > 1)} points/s",
             quartiles=True,
         )
 
