@@ -32,7 +32,7 @@ use eekrs::kernel::eig::hqr;
 use eekrs::kernel::params::ClutchParams;
 use eekrs::kernel::solve::clutch_roots_many;
 use eekrs::kernel::solve::clutch_roots_on;
-use eekrs_kernel_bench::plate_g;
+use eekrs_kernel_bench::{plate_g, Rng};
 use std::hint::black_box;
 use std::sync::Once;
 use std::time::Duration;
@@ -63,17 +63,6 @@ fn clutch_grid(beta: f64) -> Vec<ClutchParams> {
         }
     }
     v
-}
-
-/// Deterministic xorshift64* generator; `f()` is uniform in [-1, 1).
-struct Rng(u64);
-impl Rng {
-    fn f(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
 }
 
 fn random_pool<const N: usize>(seed: u64) -> Vec<[[f64; N]; N]> {
@@ -113,23 +102,22 @@ fn scalar<const N: usize>(m: &[[f64; N]; N], re: &mut [f64; N], im: &mut [f64; N
     hqr::eigvals(&mut a, re, im).is_ok()
 }
 
-fn nalgebra6(m: &[[f64; 6]; 6], re: &mut [f64; 6], im: &mut [f64; 6]) -> bool {
-    let a = nalgebra::SMatrix::<f64, 6, 6>::from_fn(|i, j| m[i][j]);
-    let e = a.complex_eigenvalues();
-    for k in 0..6 {
-        (re[k], im[k]) = (e[k].re, e[k].im);
-    }
-    true
+/// nalgebra's eigenvalues on its fixed-size `N x N` matrix, one function per size. A macro,
+/// not a `const N` generic: on `Const<N>`, `complex_eigenvalues` needs nalgebra's `DimSub`
+/// and allocator bounds spelled out, which concrete sizes meet without them.
+macro_rules! nalgebra_fixed {
+    ($($name:ident: $n:literal),*) => {$(
+        fn $name(m: &[[f64; $n]; $n], re: &mut [f64; $n], im: &mut [f64; $n]) -> bool {
+            let a = nalgebra::SMatrix::<f64, $n, $n>::from_fn(|i, j| m[i][j]);
+            let e = a.complex_eigenvalues();
+            for k in 0..$n {
+                (re[k], im[k]) = (e[k].re, e[k].im);
+            }
+            true
+        }
+    )*};
 }
-
-fn nalgebra12(m: &[[f64; 12]; 12], re: &mut [f64; 12], im: &mut [f64; 12]) -> bool {
-    let a = nalgebra::SMatrix::<f64, 12, 12>::from_fn(|i, j| m[i][j]);
-    let e = a.complex_eigenvalues();
-    for k in 0..12 {
-        (re[k], im[k]) = (e[k].re, e[k].im);
-    }
-    true
-}
+nalgebra_fixed!(nalgebra6: 6, nalgebra12: 12);
 
 fn faer_eig<const N: usize>(m: &[[f64; N]; N], re: &mut [f64; N], im: &mut [f64; N]) -> bool {
     let a = faer::Mat::<f64>::from_fn(N, N, |i, j| m[i][j]);
@@ -354,15 +342,23 @@ fn eig_group<const N: usize>(c: &mut Crit, name: &str, mats: &[[[f64; N]; N]], n
     g.finish();
 }
 
-fn eig6_clutch(c: &mut Crit) {
-    let mats: Vec<[[f64; 6]; 6]> = clutch_grid(0.0)
+/// The eigenproblem matrices `build` makes of the clutch grid at Rayleigh `beta`.
+fn clutch_mats<const N: usize>(
+    beta: f64,
+    build: fn(&ClutchParams, &mut [[f64; N]; N]),
+) -> Vec<[[f64; N]; N]> {
+    clutch_grid(beta)
         .iter()
         .map(|p| {
-            let mut a = [[0.0; 6]; 6];
-            scaled_stiffness(p, &mut a);
+            let mut a = [[0.0; N]; N];
+            build(p, &mut a);
             a
         })
-        .collect();
+        .collect()
+}
+
+fn eig6_clutch(c: &mut Crit) {
+    let mats = clutch_mats::<6>(0.0, scaled_stiffness);
     eig_group(c, "eig6_clutch", &mats, nalgebra6);
 }
 
@@ -376,14 +372,7 @@ fn eig6_random(c: &mut Crit) {
 }
 
 fn eig12_damped(c: &mut Crit) {
-    let mats: Vec<[[f64; 12]; 12]> = clutch_grid(1e-5)
-        .iter()
-        .map(|p| {
-            let mut a = [[0.0; 12]; 12];
-            first_order_damped(p, &mut a);
-            a
-        })
-        .collect();
+    let mats = clutch_mats::<12>(1e-5, first_order_damped);
     eig_group(c, "eig12_damped", &mats, nalgebra12);
 }
 

@@ -24,31 +24,22 @@ use eekrs::kernel::eig::batch::{eigvals_dyn_on, eigvals_soa_on, DynBatch, Path, 
 use eekrs::kernel::eig::hqr;
 use eekrs::kernel::linear::LinearModel;
 use eekrs::kernel::sweep::Model;
+use eekrs_kernel_bench::Rng;
 
 const POINTS: usize = 2048;
 const RUNS: usize = 5;
 
-struct Rng(u64);
-impl Rng {
-    fn f(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 52) as f64
-    }
-}
-
-/// `(M, K0, dK/dmu, Ks)` of the chain, row-major `n x n`.
+/// `(M, K0, dK/dmu, Ks)` of the chain, row-major `n x n` (masses and springs in [1, 3)).
 fn chain(n: usize, seed: u64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let mut r = Rng(seed);
     let mut m = vec![0.0; n * n];
     let mut k = vec![0.0; n * n];
     let mut dk = vec![0.0; n * n];
     for i in 0..n {
-        m[i * n + i] = 1.0 + r.f();
-        k[i * n + i] += 1.0 + r.f();
+        m[i * n + i] = 2.0 + r.f();
+        k[i * n + i] += 2.0 + r.f();
         if i + 1 < n {
-            let s = 1.0 + r.f();
+            let s = 2.0 + r.f();
             k[i * n + i] += s;
             k[(i + 1) * n + i + 1] += s;
             k[i * n + i + 1] -= s;
@@ -155,11 +146,7 @@ fn batched_const<const N: usize, const L: usize>(path: Path, mats: &[Vec<f64>]) 
     for g in mats.chunks(L) {
         let mut h = SoaBatch::<N, L>::zeroed();
         for (p, m) in g.iter().enumerate() {
-            for i in 0..N {
-                for j in 0..N {
-                    h.0[i][j][p] = m[i * N + j];
-                }
-            }
+            h.set_lane(p, m);
         }
         let (mut re, mut im, mut ok) = ([[0.0; N]; L], [[0.0; N]; L], [false; L]);
         eigvals_soa_on(path, &mut h, &mut re, &mut im, &mut ok);

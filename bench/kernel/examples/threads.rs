@@ -274,18 +274,28 @@ fn fma_chains(t: usize, iters: usize, zmm: bool) -> f64 {
     panic!("EEKRS_EXAMPLE_LOOP: this CPU lacks the instructions asked for");
 }
 
+/// 16 independent chains `a <- a m + c` of `iters` FMAs each on one register width (its
+/// `set1` and `fmadd` intrinsics), from thread `t`'s start value: the accumulators.
+#[cfg(target_arch = "x86_64")]
+macro_rules! fma_accumulators {
+    ($set1:ident, $fmadd:ident, $t:expr, $iters:expr) => {{
+        let m = $set1(std::hint::black_box(0.999_999_9));
+        let c = $set1(std::hint::black_box(1e-7));
+        let mut acc = [$set1(1.0 + $t as f64 * 1e-9); 16];
+        for _ in 0..$iters {
+            for a in &mut acc {
+                *a = $fmadd(*a, m, c);
+            }
+        }
+        acc
+    }};
+}
+
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 unsafe fn fma_zmm(t: usize, iters: usize) -> f64 {
     use std::arch::x86_64::*;
-    let m = _mm512_set1_pd(std::hint::black_box(0.999_999_9));
-    let c = _mm512_set1_pd(std::hint::black_box(1e-7));
-    let mut acc = [_mm512_set1_pd(1.0 + t as f64 * 1e-9); 16];
-    for _ in 0..iters {
-        for a in &mut acc {
-            *a = _mm512_fmadd_pd(*a, m, c);
-        }
-    }
+    let acc = fma_accumulators!(_mm512_set1_pd, _mm512_fmadd_pd, t, iters);
     acc.iter().map(|&a| _mm512_reduce_add_pd(a)).sum()
 }
 
@@ -293,14 +303,7 @@ unsafe fn fma_zmm(t: usize, iters: usize) -> f64 {
 #[target_feature(enable = "avx2,fma")]
 unsafe fn fma_ymm(t: usize, iters: usize) -> f64 {
     use std::arch::x86_64::*;
-    let m = _mm256_set1_pd(std::hint::black_box(0.999_999_9));
-    let c = _mm256_set1_pd(std::hint::black_box(1e-7));
-    let mut acc = [_mm256_set1_pd(1.0 + t as f64 * 1e-9); 16];
-    for _ in 0..iters {
-        for a in &mut acc {
-            *a = _mm256_fmadd_pd(*a, m, c);
-        }
-    }
+    let acc = fma_accumulators!(_mm256_set1_pd, _mm256_fmadd_pd, t, iters);
     let mut lanes = [0.0; 4];
     acc.iter()
         .map(|&a| {

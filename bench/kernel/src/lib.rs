@@ -28,3 +28,15 @@ pub fn plate_g() -> ClutchParams {
         zeta_modes: [None; 6],
     }
 }
+
+/// Deterministic xorshift64* generator; `f()` is uniform in [-1, 1).
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn f(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+}
