@@ -39,6 +39,7 @@
 
 pub mod basis;
 pub mod params;
+pub mod scaled;
 #[cfg(test)]
 mod tests;
 
@@ -53,6 +54,7 @@ use super::sweep::Model;
 use super::system::{self, LinearMode, System};
 use basis::{angular_at, d_trig, gauss, legendre, plate_points, radial, trig3, Basis, Trig};
 pub use params::{PlateParams, PLATE_NPARAM, PLATE_PARAM_NAMES};
+pub use scaled::{CushUnits, Units};
 
 const PI: f64 = std::f64::consts::PI;
 
@@ -158,25 +160,16 @@ impl PlateModel {
         self.cushion
     }
 
-    /// `M`, `K_plate`, `K_cush`, `K_mu`, `G` at `p` into `out` (resized).
-    pub fn parts(&self, p: &PlateParams, out: &mut Parts) {
+    /// The geometry's integrals at `p` (they depend only on the radii, `l` and `rho`):
+    /// `M`, the two plate-stiffness forms, `G` at unit speed and the cushion's units.
+    pub fn units(&self, p: &PlateParams) -> Units {
         let n = self.n();
         let nr = self.basis.n_radial;
-        for v in [
-            &mut out.m,
-            &mut out.kp,
-            &mut out.kc,
-            &mut out.kmu,
-            &mut out.g,
-        ] {
-            v.clear();
-            v.resize(n * n, 0.0);
-        }
+        let (mut m, mut ka, mut kb) = (vec![0.0; n * n], vec![0.0; n * n], vec![0.0; n * n]);
         let funcs = &self.basis.funcs;
         let h = 2.0 * p.l;
-        let (rho_h, rot, d) = (p.rho * h, p.rho * h * h * h / 12.0, p.d());
+        let (rho_h, rot) = (p.rho * h, p.rho * h * h * h / 12.0);
         let (c, hw) = ((p.r_i + p.r_o) / 2.0, (p.r_o - p.r_i) / 2.0);
-        let one_nu = 1.0 - p.nu;
         let mut leg = vec![[0.0; 3]; nr];
         let mut vals = vec![[0.0; 3]; n];
         // i1[a, b] = int R_a R_b r dr over the plate (gyroscopic)
@@ -205,11 +198,10 @@ impl PlateModel {
                         let [rb, db, ddb] = vals[b];
                         let bb = (r * db - n2 * rb) / (r * r);
                         let (lb, tb) = (ddb + bb, (r * db - rb) / (r * r));
-                        let k =
-                            la * lb - one_nu * (dda * bb + ddb * ba) + 2.0 * one_nu * n2 * ta * tb;
-                        let m = rho_h * ra * rb + rot * (da * db + n2 * ra * rb / (r * r));
-                        out.kp[a * n + b] += wr * cn * d * k;
-                        out.m[a * n + b] += wr * cn * m;
+                        let mm = rho_h * ra * rb + rot * (da * db + n2 * ra * rb / (r * r));
+                        ka[a * n + b] += wr * cn * la * lb;
+                        kb[a * n + b] += wr * cn * (dda * bb + ddb * ba - 2.0 * n2 * ta * tb);
+                        m[a * n + b] += wr * cn * mm;
                     }
                 }
             }
@@ -217,58 +209,46 @@ impl PlateModel {
         for fam in &self.basis.families {
             for (ia, &a) in fam.dofs.iter().enumerate() {
                 for &b in &fam.dofs[ia + 1..] {
-                    out.kp[b * n + a] = out.kp[a * n + b];
-                    out.m[b * n + a] = out.m[a * n + b];
+                    for x in [&mut ka, &mut kb, &mut m] {
+                        x[b * n + a] = x[a * n + b];
+                    }
                 }
             }
         }
-        if p.omega != 0.0 {
-            let s = 2.0 * p.omega * rho_h;
-            for ab in 0..n * n {
-                if self.ang_g[ab] != 0.0 {
-                    out.g[ab] = s * i1[ab] * self.ang_g[ab];
-                }
+        let mut g1 = vec![0.0; n * n];
+        for ab in 0..n * n {
+            if self.ang_g[ab] != 0.0 {
+                g1[ab] = 2.0 * rho_h * i1[ab] * self.ang_g[ab];
             }
         }
-        let fr = -p.slip * p.mu * p.l;
-        match self.cushion {
+        let cush = match self.cushion {
             Cushion::Points => {
-                let q = p.k_c / 4.0;
-                // th = k pi/2: xf, yf, xr, yr
-                let springs = [q, p.gamma * q, q, q / p.gamma];
                 let s = (2.0 * p.r_c - p.r_i - p.r_o) / (p.r_o - p.r_i);
                 legendre(s, &mut leg);
                 for (v, f) in vals.iter_mut().zip(funcs) {
                     *v = radial(f.radial, p.r_c, &leg, hw);
                 }
-                for (k, &kk) in springs.iter().enumerate() {
-                    let phi: Vec<(f64, f64)> = funcs
+                let at = |k: usize, d: bool| -> Vec<f64> {
+                    funcs
                         .iter()
                         .zip(&vals)
                         .map(|(f, v)| {
                             let (t, dt) = angular_at(f, k);
-                            (v[0] * t, v[0] * dt)
+                            if d {
+                                v[0] * dt / p.r_c
+                            } else {
+                                v[0] * t
+                            }
                         })
-                        .collect();
-                    for a in 0..n {
-                        for b in 0..n {
-                            out.kc[a * n + b] += kk * phi[a].0 * phi[b].0;
-                            out.kmu[a * n + b] += fr * kk * phi[a].1 * phi[b].0 / p.r_c;
-                        }
-                    }
+                        .collect()
+                };
+                CushUnits::Points {
+                    phi: std::array::from_fn(|k| at(k, false)),
+                    dphi: std::array::from_fn(|k| at(k, true)),
                 }
             }
             Cushion::Ring => {
                 let (fi, fo) = (p.r_fi, p.r_fo);
-                let r1 = (fo * fo - fi * fi) / 2.0;
-                let r2 = (fo * fo * fo - fi * fi * fi) / 3.0;
-                let r_e = ((fo * fo + fi * fi) / 2.0).sqrt();
-                let g = p.gamma;
-                let coef = [
-                    p.k_c * (2.0 + g + 1.0 / g) / (8.0 * PI * r1),
-                    r_e * p.k_c * (g - 1.0 / g) / (4.0 * PI * r2),
-                    p.k_c * (2.0 - g - 1.0 / g) / (4.0 * PI * r1),
-                ];
                 let rule = gauss(nr + 2);
                 let (fc, fh) = ((fi + fo) / 2.0, (fo - fi) / 2.0);
                 let (mut j0, mut j1) = (vec![0.0; n * n], vec![0.0; n * n]);
@@ -286,15 +266,94 @@ impl PlateModel {
                         }
                     }
                 }
-                for ab in 0..n * n {
-                    let (tc, tm) = (&self.ang_c[ab], &self.ang_mu[ab]);
-                    let kc: f64 = (0..3).map(|k| coef[k] * tc[k]).sum();
-                    let km: f64 = (0..3).map(|k| coef[k] * tm[k]).sum();
-                    out.kc[ab] = j1[ab] * kc;
-                    out.kmu[ab] = fr * j0[ab] * km;
+                let unit = |j: &[f64], ang: &[[f64; 3]], k: usize| -> Vec<f64> {
+                    (0..n * n).map(|ab| j[ab] * ang[ab][k]).collect()
+                };
+                CushUnits::Ring {
+                    c: std::array::from_fn(|k| unit(&j1, &self.ang_c, k)),
+                    mu: std::array::from_fn(|k| unit(&j0, &self.ang_mu, k)),
+                }
+            }
+        };
+        Units {
+            m,
+            ka,
+            kb,
+            g1,
+            cush,
+        }
+    }
+
+    /// `K_plate`, `K_cush`, `K_mu` at `p` from units `u` (physical, or mass-normalised by
+    /// [`Units::scaled`]: the same sums either way) into `kp`, `kc`, `kmu` (`n^2` each).
+    pub fn combine(
+        &self,
+        u: &Units,
+        p: &PlateParams,
+        kp: &mut [f64],
+        kc: &mut [f64],
+        kmu: &mut [f64],
+    ) {
+        let n = self.n();
+        let d = p.d();
+        let dn = d * (1.0 - p.nu);
+        for ((k, a), b) in kp.iter_mut().zip(&u.ka).zip(&u.kb) {
+            *k = d * a - dn * b;
+        }
+        let fr = -p.slip * p.mu * p.l;
+        kc.fill(0.0);
+        kmu.fill(0.0);
+        match &u.cush {
+            CushUnits::Points { phi, dphi } => {
+                let q = p.k_c / 4.0;
+                // th = k pi/2: xf, yf, xr, yr
+                let springs = [q, p.gamma * q, q, q / p.gamma];
+                for ((x, y), &kk) in phi.iter().zip(dphi).zip(&springs) {
+                    for a in 0..n {
+                        let (xa, ya) = (kk * x[a], fr * kk * y[a]);
+                        if xa == 0.0 && ya == 0.0 {
+                            continue;
+                        }
+                        for b in 0..n {
+                            kc[a * n + b] += xa * x[b];
+                            kmu[a * n + b] += ya * x[b];
+                        }
+                    }
+                }
+            }
+            CushUnits::Ring { c, mu } => {
+                let (fi, fo) = (p.r_fi, p.r_fo);
+                let r1 = (fo * fo - fi * fi) / 2.0;
+                let r2 = (fo * fo * fo - fi * fi * fi) / 3.0;
+                let r_e = ((fo * fo + fi * fi) / 2.0).sqrt();
+                let g = p.gamma;
+                let coef = [
+                    p.k_c * (2.0 + g + 1.0 / g) / (8.0 * PI * r1),
+                    r_e * p.k_c * (g - 1.0 / g) / (4.0 * PI * r2),
+                    p.k_c * (2.0 - g - 1.0 / g) / (4.0 * PI * r1),
+                ];
+                for k in 0..3 {
+                    let (ck, mk) = (coef[k], fr * coef[k]);
+                    for ab in 0..n * n {
+                        kc[ab] += ck * c[k][ab];
+                        kmu[ab] += mk * mu[k][ab];
+                    }
                 }
             }
         }
+    }
+
+    /// `M`, `K_plate`, `K_cush`, `K_mu`, `G` at `p` into `out` (resized).
+    pub fn parts(&self, p: &PlateParams, out: &mut Parts) {
+        let n = self.n();
+        let u = self.units(p);
+        for v in [&mut out.kp, &mut out.kc, &mut out.kmu] {
+            v.clear();
+            v.resize(n * n, 0.0);
+        }
+        self.combine(&u, p, &mut out.kp, &mut out.kc, &mut out.kmu);
+        out.g = u.g1.iter().map(|&x| p.omega * x).collect();
+        out.m = u.m;
     }
 
     /// The modal damping matrix in the mass-normalised coordinates, `Y diag(2 zeta_k
@@ -344,48 +403,22 @@ impl PlateModel {
         true
     }
 
-    /// `Ct = L^-1 C L^-T + L^-1 G L^-T` (the first-order velocity matrix) and
-    /// `Kt = L^-1 K L^-T`; `false` if the modal eigensolver fails.
-    fn scaled(
-        &self,
-        p: &PlateParams,
-        parts: &Parts,
-        l: &[f64],
-        kt: &mut [f64],
-        ct: &mut [f64],
-        tmp: &mut [f64],
-    ) -> bool {
+    /// The first-order velocity matrix without `G`, `Ct = L^-1 C L^-T`, into `ct` from
+    /// `ap`, `ac` (`L^-1 K_plate L^-T`, `L^-1 K_cush L^-T`); `false` if the modal
+    /// eigensolver fails.
+    fn damping(&self, p: &PlateParams, ap: &[f64], ac: &[f64], ct: &mut [f64]) -> bool {
         let n = self.n();
-        let nn = n * n;
-        let (ap, rest) = tmp.split_at_mut(nn);
-        let ac = &mut rest[..nn];
-        ap.copy_from_slice(&parts.kp);
-        congruence(l, ap, n);
-        ac.copy_from_slice(&parts.kc);
-        congruence(l, ac, n);
-        kt.copy_from_slice(&parts.kmu);
-        congruence(l, kt, n);
-        for i in 0..nn {
-            kt[i] += ap[i] + ac[i];
-        }
         ct.fill(0.0);
         if p.has_modal_damping() && !self.add_modal(p, ap, ac, ct) {
             return false;
         }
         if p.beta != 0.0 {
-            for i in 0..nn {
-                ct[i] += p.beta * (ap[i] + ac[i]);
+            for ((c, a), b) in ct.iter_mut().zip(ap).zip(ac) {
+                *c += p.beta * (a + b);
             }
         }
         for i in 0..n {
             ct[i * n + i] += p.alpha;
-        }
-        if p.omega != 0.0 {
-            ap.copy_from_slice(&parts.g);
-            congruence(l, ap, n);
-            for i in 0..nn {
-                ct[i] += ap[i];
-            }
         }
         true
     }
@@ -461,41 +494,52 @@ impl System for PlateModel {
     fn first_order(&self, p: &[f64]) -> bool {
         p.len() == PLATE_NPARAM && PlateParams::resolve(p).first_order()
     }
-    fn build(&self, v: &[f64], l: &mut [f64], a: &mut [f64], _scratch: &mut Vec<f64>) -> bool {
+    /// From this thread's mass-normalised geometry ([`scaled`]): `O(n^2)` per point when
+    /// the geometry repeats.
+    fn build(&self, v: &[f64], l: &mut [f64], a: &mut [f64], scratch: &mut Vec<f64>) -> bool {
         let Ok(p) = PlateParams::from_slice(v) else {
             return false;
         };
         let n = self.n();
         let nn = n * n;
-        let mut parts = Parts::default();
-        self.parts(&p, &mut parts);
-        l.copy_from_slice(&parts.m);
-        let ok = cholesky(l, n) && {
+        if scratch.len() < 4 * nn {
+            scratch.resize(4 * nn, 0.0);
+        }
+        let (kp, rest) = scratch.split_at_mut(nn);
+        let (kc, rest) = rest.split_at_mut(nn);
+        let (kmu, rest) = rest.split_at_mut(nn);
+        let ct = &mut rest[..nn];
+        let ok = scaled::with(self, &p, |s| {
+            let Some(sl) = &s.l else {
+                return false;
+            };
+            l.copy_from_slice(sl);
+            self.combine(&s.u, &p, kp, kc, kmu);
             if !p.first_order() {
                 for i in 0..nn {
-                    a[i] = parts.kp[i] + parts.kc[i] + parts.kmu[i];
+                    a[i] = kp[i] + kc[i] + kmu[i];
                 }
-                congruence(l, a, n);
-                true
-            } else {
-                let mut tmp = vec![0.0; 4 * nn];
-                let (kt, rest) = tmp.split_at_mut(nn);
-                let (ct, rest) = rest.split_at_mut(nn);
-                let done = self.scaled(&p, &parts, l, kt, ct, rest);
-                if done {
-                    let d = 2 * n;
-                    a.fill(0.0);
-                    for i in 0..n {
-                        a[i * d + n + i] = 1.0;
-                        for j in 0..n {
-                            a[(n + i) * d + j] = -kt[i * n + j];
-                            a[(n + i) * d + n + j] = -ct[i * n + j];
-                        }
-                    }
-                }
-                done
+                return true;
             }
-        };
+            if !s.damping(self, &p, kp, kc, ct) {
+                return false;
+            }
+            if p.omega != 0.0 {
+                for (c, g) in ct.iter_mut().zip(&s.u.g1) {
+                    *c += p.omega * g;
+                }
+            }
+            let d = 2 * n;
+            a.fill(0.0);
+            for i in 0..n {
+                a[i * d + n + i] = 1.0;
+                for j in 0..n {
+                    a[(n + i) * d + j] = -(kp[i * n + j] + kc[i * n + j] + kmu[i * n + j]);
+                    a[(n + i) * d + n + j] = -ct[i * n + j];
+                }
+            }
+            true
+        });
         ok && a.iter().all(|x| x.is_finite())
     }
 }
