@@ -8,8 +8,10 @@
 //!   [`super::roots::report_first_order`].
 //!
 //! Whether a point is first order may depend on the point (the plate is first order when
-//! damped or spinning): a group's undamped and first-order points are solved as two batches,
-//! so a point's roots never depend on its neighbours (lanes are independent). Unstable means
+//! damped or spinning), and so may the rows solved (a model may split off a block its
+//! matrix is exactly block triangular against and give that block's eigenvalues itself,
+//! [`System::build_solved`]): a group's points of each kind are solved as one batch, so a
+//! point's roots never depend on its neighbours (lanes are independent). Unstable means
 //! `Re(lambda) > 0` (beyond `STABILITY_RTOL * |lambda|`). A point whose matrix cannot be
 //! built (M not SPD, an entry not finite) or whose QR iteration fails is not converged.
 //! Beyond [`DYN_MAX`] rows the scalar solver runs point by point. [`modes`] uses faer after a
@@ -42,6 +44,30 @@ pub trait System: Sync {
     /// Cholesky factor of `M` into `l` (`n^2`); `scratch` is the model's to use. `false`
     /// when the point cannot be built (M not SPD, an entry not finite).
     fn build(&self, p: &[f64], l: &mut [f64], a: &mut [f64], scratch: &mut Vec<f64>) -> bool;
+    /// Rows of the matrix the solver gets at `p` for its roots: the whole problem (`n` or
+    /// `2n`) unless the model splits off an exactly decoupled block
+    /// ([`System::build_solved`]).
+    fn solved_rows(&self, p: &[f64]) -> usize {
+        if self.first_order(p) {
+            2 * self.n()
+        } else {
+            self.n()
+        }
+    }
+    /// The matrix of [`System::solved_rows`] rows at `p` into `a`, and the eigenvalues of the
+    /// rest of the problem (a block the matrix is exactly block triangular against) into
+    /// `known` as `(re, im)`; by default [`System::build`] with nothing split off.
+    fn build_solved(
+        &self,
+        p: &[f64],
+        l: &mut [f64],
+        a: &mut [f64],
+        scratch: &mut Vec<f64>,
+        known: &mut Vec<(f64, f64)>,
+    ) -> bool {
+        known.clear();
+        self.build(p, l, a, scratch)
+    }
 }
 
 /// A reported root with its right eigenvector in physical coordinates, scaled so that its
@@ -58,6 +84,11 @@ pub struct LinearMode {
 struct Work {
     buf: Vec<f64>,
     scratch: Vec<f64>,
+    /// Per lane: the eigenvalues of the block split off ([`System::build_solved`]).
+    known: [Vec<(f64, f64)>; LANES],
+    /// One point's eigenvalues, solved and known together.
+    all_re: Vec<f64>,
+    all_im: Vec<f64>,
     h: DynBatch<LANES>,
     re: [Vec<f64>; LANES],
     im: [Vec<f64>; LANES],
@@ -68,6 +99,9 @@ impl Work {
         Work {
             buf: Vec::new(),
             scratch: Vec::new(),
+            known: Default::default(),
+            all_re: Vec::new(),
+            all_im: Vec::new(),
             h: DynBatch::zeroed(0),
             re: Default::default(),
             im: Default::default(),
@@ -79,8 +113,30 @@ thread_local! {
     static SCRATCH: RefCell<Work> = RefCell::new(Work::new());
 }
 
-/// The reported roots from the eigenvalues; `false` unless all are finite.
-fn report(first: bool, re: &[f64], im: &[f64], f_hz: &mut [f64], sigma: &mut [f64]) -> bool {
+/// The reported roots from the solved eigenvalues `re`, `im` and the `known` ones (in
+/// `all_re`, `all_im` together); `false` unless all are finite.
+#[allow(clippy::too_many_arguments)]
+fn report(
+    first: bool,
+    re: &[f64],
+    im: &[f64],
+    known: &[(f64, f64)],
+    all_re: &mut Vec<f64>,
+    all_im: &mut Vec<f64>,
+    f_hz: &mut [f64],
+    sigma: &mut [f64],
+) -> bool {
+    let (re, im) = if known.is_empty() {
+        (re, im)
+    } else {
+        all_re.clear();
+        all_im.clear();
+        all_re.extend_from_slice(re);
+        all_im.extend_from_slice(im);
+        all_re.extend(known.iter().map(|k| k.0));
+        all_im.extend(known.iter().map(|k| k.1));
+        (&all_re[..], &all_im[..])
+    };
     if first {
         report_first_order(re, im, f_hz, sigma);
     } else {
@@ -89,8 +145,8 @@ fn report(first: bool, re: &[f64], im: &[f64], f_hz: &mut [f64], sigma: &mut [f6
     f_hz.iter().chain(sigma.iter()).all(|x| x.is_finite())
 }
 
-/// Roots of the `ok.len() <= LANES` points in `ps`, the points of one kind (`first`) in one
-/// batched solve each.
+/// Roots of the `ok.len() <= LANES` points in `ps`: the points of one kind (first order or
+/// not, and the rows solved) in one batched solve each.
 fn roots_group<S: System + ?Sized>(
     s: &S,
     path: Path,
@@ -104,22 +160,25 @@ fn roots_group<S: System + ?Sized>(
     let k = ok.len();
     debug_assert!(k <= LANES && ps.len() == k * np);
     ok.fill(false);
-    let mut kind = [false; LANES];
+    let mut kind = [(false, 0usize); LANES];
     for (i, x) in kind[..k].iter_mut().enumerate() {
-        *x = s.first_order(&ps[i * np..(i + 1) * np]);
+        let p = &ps[i * np..(i + 1) * np];
+        *x = (s.first_order(p), s.solved_rows(p));
     }
-    for first in [false, true] {
-        let mut idx = [0usize; LANES];
-        let mut cnt = 0;
-        for i in (0..k).filter(|&i| kind[i] == first) {
-            idx[cnt] = i;
-            cnt += 1;
-        }
-        if cnt == 0 {
+    let mut done = [false; LANES];
+    for start in 0..k {
+        if done[start] {
             continue;
         }
+        let (first, d) = kind[start];
+        let mut idx = [0usize; LANES];
+        let mut cnt = 0;
+        for i in (start..k).filter(|&i| kind[i] == (first, d)) {
+            idx[cnt] = i;
+            cnt += 1;
+            done[i] = true;
+        }
         let members = &idx[..cnt];
-        let d = if first { 2 * n } else { n };
         let need = n * n + d * d;
         if w.buf.len() < need {
             w.buf.resize(need, 0.0);
@@ -133,12 +192,17 @@ fn roots_group<S: System + ?Sized>(
             im.resize(d, 0.0);
             for &i in members {
                 let p = &ps[i * np..(i + 1) * np];
-                ok[i] = s.build(p, l, a, &mut w.scratch) && eigvals_dyn(a, d, re, im).is_ok();
+                let known = &mut w.known[0];
+                ok[i] = s.build_solved(p, l, a, &mut w.scratch, known)
+                    && eigvals_dyn(a, d, re, im).is_ok();
                 if ok[i] {
                     ok[i] = report(
                         first,
                         re,
                         im,
+                        known,
+                        &mut w.all_re,
+                        &mut w.all_im,
                         &mut f_hz[i * n..(i + 1) * n],
                         &mut sigma[i * n..(i + 1) * n],
                     );
@@ -149,7 +213,8 @@ fn roots_group<S: System + ?Sized>(
         w.h.reset(d);
         let mut built = [false; LANES];
         for (slot, &i) in members.iter().enumerate() {
-            built[slot] = s.build(&ps[i * np..(i + 1) * np], l, a, &mut w.scratch);
+            let p = &ps[i * np..(i + 1) * np];
+            built[slot] = s.build_solved(p, l, a, &mut w.scratch, &mut w.known[slot]);
             if built[slot] {
                 w.h.set_lane(slot, a);
             }
@@ -161,7 +226,18 @@ fn roots_group<S: System + ?Sized>(
                 &mut f_hz[i * n..(i + 1) * n],
                 &mut sigma[i * n..(i + 1) * n],
             );
-            ok[i] = built[slot] && good[slot] && report(first, &w.re[slot], &w.im[slot], f, sg);
+            ok[i] = built[slot]
+                && good[slot]
+                && report(
+                    first,
+                    &w.re[slot],
+                    &w.im[slot],
+                    &w.known[slot],
+                    &mut w.all_re,
+                    &mut w.all_im,
+                    f,
+                    sg,
+                );
         }
     }
 }

@@ -79,6 +79,12 @@ pub struct PlateModel {
     ang_mu: Vec<[f64; 3]>,
     /// Per pair: `int T_a (dT_b/dth) dth` (gyroscopic).
     ang_g: Vec<f64>,
+    /// Points cushion: the DOFs of the `sin n th` families with even `n >= 2`, which vanish
+    /// at all four points (so `K_cush` has no row or column there and `K_mu` no column:
+    /// `K` is block lower triangular against the rest, `M`, `K_plate` and the modal damping
+    /// block diagonal); `kept`: the rest. Empty for the ring.
+    split: Vec<usize>,
+    kept: Vec<usize>,
 }
 
 /// The matrices of one point (row-major `n x n`).
@@ -139,12 +145,18 @@ impl PlateModel {
                 ang_g[a * n + b] = fb * trig3([trig(a), dtb, WEIGHTS[0]]);
             }
         }
+        let decoupled = |f: &basis::Func| {
+            cushion == Cushion::Points && f.sin && f.n >= 2 && f.n.is_multiple_of(2)
+        };
+        let (split, kept) = (0..n).partition(|&a| decoupled(&basis.funcs[a]));
         Ok(PlateModel {
             basis,
             cushion,
             ang_c,
             ang_mu,
             ang_g,
+            split,
+            kept,
         })
     }
 
@@ -541,6 +553,88 @@ impl System for PlateModel {
             true
         });
         ok && a.iter().all(|x| x.is_finite())
+    }
+    fn solved_rows(&self, v: &[f64]) -> usize {
+        let p = PlateParams::resolve(v);
+        let rows = if v.len() == PLATE_NPARAM && self.splits(&p) {
+            self.kept.len()
+        } else {
+            self.n()
+        };
+        if self.first_order(v) {
+            2 * rows
+        } else {
+            rows
+        }
+    }
+    /// The kept block of [`System::build`]'s matrix (rows and columns of `kept`, and of
+    /// their velocities), and the split block's eigenvalues from this thread's cache (the
+    /// split block's matrix depends only on the geometry, `E`, `nu` and the damping).
+    fn build_solved(
+        &self,
+        v: &[f64],
+        l: &mut [f64],
+        a: &mut [f64],
+        scratch: &mut Vec<f64>,
+        known: &mut Vec<(f64, f64)>,
+    ) -> bool {
+        known.clear();
+        let Ok(p) = PlateParams::from_slice(v) else {
+            return false;
+        };
+        if !self.splits(&p) {
+            return self.build(v, l, a, scratch);
+        }
+        let n = self.n();
+        let nn = n * n;
+        if scratch.len() < 4 * nn {
+            scratch.resize(4 * nn, 0.0);
+        }
+        let (kp, rest) = scratch.split_at_mut(nn);
+        let (kc, rest) = rest.split_at_mut(nn);
+        let (kmu, rest) = rest.split_at_mut(nn);
+        let ct = &mut rest[..nn];
+        let (kept, split) = (&self.kept, &self.split);
+        let ok = scaled::with(self, &p, |s| {
+            let Some(sl) = &s.l else {
+                return false;
+            };
+            l.copy_from_slice(sl);
+            self.combine(&s.u, &p, kp, kc, kmu);
+            let r = kept.len();
+            if !p.first_order() {
+                for (i, &ki) in kept.iter().enumerate() {
+                    for (j, &kj) in kept.iter().enumerate() {
+                        let ij = ki * n + kj;
+                        a[i * r + j] = kp[ij] + kc[ij] + kmu[ij];
+                    }
+                }
+                return s.known_undamped(&p, split, kp, known);
+            }
+            if !s.damping(self, &p, kp, kc, ct) || !s.known_damped(split, kp, ct, known) {
+                return false;
+            }
+            let d = 2 * r;
+            a[..d * d].fill(0.0);
+            for (i, &ki) in kept.iter().enumerate() {
+                a[i * d + r + i] = 1.0;
+                for (j, &kj) in kept.iter().enumerate() {
+                    let ij = ki * n + kj;
+                    a[(r + i) * d + j] = -(kp[ij] + kc[ij] + kmu[ij]);
+                    a[(r + i) * d + r + j] = -ct[ij];
+                }
+            }
+            true
+        });
+        ok && a.iter().all(|x| x.is_finite())
+    }
+}
+
+impl PlateModel {
+    /// Whether the roots at `p` come from the kept block plus the split one (points
+    /// cushion, not spinning: `G` couples `sin n th` to `cos n th`).
+    fn splits(&self, p: &PlateParams) -> bool {
+        !self.split.is_empty() && p.omega == 0.0
     }
 }
 

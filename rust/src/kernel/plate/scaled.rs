@@ -19,6 +19,7 @@
 
 use std::cell::RefCell;
 
+use super::super::eig::hqr::eigvals_dyn;
 use super::super::linear::{cholesky, congruence};
 use super::{Cushion, PlateModel, PlateParams};
 
@@ -122,6 +123,36 @@ pub struct Scaled {
     pub u: Units,
     /// The last velocity matrix without `G` (`None`: the modal eigensolver failed).
     damp: Option<(DampKey, Option<Vec<f64>>)>,
+    /// The split block's eigenvalues, undamped (keyed on `E`, `nu`) and first order (keyed
+    /// as `damp`); `None`: the solver failed.
+    known_u: Option<([u64; 2], Option<Vec<(f64, f64)>>)>,
+    known_d: Option<(DampKey, Option<Vec<(f64, f64)>>)>,
+}
+
+/// Eigenvalues of the `d x d` row-major `a` (destroyed) by the scalar solver.
+fn eigenvalues(a: &mut [f64], d: usize) -> Option<Vec<(f64, f64)>> {
+    let (mut re, mut im) = (vec![0.0; d], vec![0.0; d]);
+    eigvals_dyn(a, d, &mut re, &mut im).ok()?;
+    Some(re.into_iter().zip(im).collect())
+}
+
+/// `known` := the cached `got`, or `make()` stored under `key`; `false` if that failed.
+fn cached<K: PartialEq + Copy>(
+    slot: &mut Option<(K, Option<Vec<(f64, f64)>>)>,
+    key: K,
+    make: impl FnOnce() -> Option<Vec<(f64, f64)>>,
+    known: &mut Vec<(f64, f64)>,
+) -> bool {
+    if slot.as_ref().is_none_or(|(k, _)| *k != key) {
+        *slot = Some((key, make()));
+    }
+    match slot {
+        Some((_, Some(e))) => {
+            known.clone_from(e);
+            true
+        }
+        _ => false,
+    }
 }
 
 impl Scaled {
@@ -139,6 +170,8 @@ impl Scaled {
             l,
             u,
             damp: None,
+            known_u: None,
+            known_d: None,
         }
     }
 
@@ -169,6 +202,63 @@ impl Scaled {
                 ok
             }
         }
+    }
+}
+
+impl Scaled {
+    /// The eigenvalues of the undamped split block, `kp[split, split]` (`kp`: the
+    /// mass-normalised `K_plate` at `p`), into `known`.
+    pub fn known_undamped(
+        &mut self,
+        p: &PlateParams,
+        split: &[usize],
+        kp: &[f64],
+        known: &mut Vec<(f64, f64)>,
+    ) -> bool {
+        let n = (kp.len() as f64).sqrt() as usize;
+        let make = || {
+            let s = split.len();
+            let mut a: Vec<f64> = split
+                .iter()
+                .flat_map(|&i| split.iter().map(move |&j| kp[i * n + j]))
+                .collect();
+            eigenvalues(&mut a, s)
+        };
+        cached(
+            &mut self.known_u,
+            [p.e.to_bits(), p.nu.to_bits()],
+            make,
+            known,
+        )
+    }
+
+    /// The eigenvalues of the first-order split block, `[[0, I], [-kp, -ct]]` on `split`
+    /// (`ct`: the velocity matrix of the last [`Scaled::damping`]), into `known`.
+    pub fn known_damped(
+        &mut self,
+        split: &[usize],
+        kp: &[f64],
+        ct: &[f64],
+        known: &mut Vec<(f64, f64)>,
+    ) -> bool {
+        let Some((key, _)) = self.damp else {
+            return false;
+        };
+        let n = (kp.len() as f64).sqrt() as usize;
+        let make = || {
+            let s = split.len();
+            let d = 2 * s;
+            let mut a = vec![0.0; d * d];
+            for (i, &ki) in split.iter().enumerate() {
+                a[i * d + s + i] = 1.0;
+                for (j, &kj) in split.iter().enumerate() {
+                    a[(s + i) * d + j] = -kp[ki * n + kj];
+                    a[(s + i) * d + s + j] = -ct[ki * n + kj];
+                }
+            }
+            eigenvalues(&mut a, d)
+        };
+        cached(&mut self.known_d, key, make, known)
     }
 }
 

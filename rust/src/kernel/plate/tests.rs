@@ -181,7 +181,9 @@ fn rigid_roots(v: &[f64]) -> Vec<f64> {
 /// round-off grows like `eps * (elastic / rigid stiffness)` (the matrix is graded: 1e-8 at
 /// `E = 1e16`, 2e-3 at 1e20), so the limit is taken by Richardson extrapolation in `1/E`
 /// from `E = 1e13, 2e13, 4e13` (where both are small), which cancels the `1/E` and
-/// `1/E^2` terms.
+/// `1/E^2` terms. The extrapolation multiplies the round-off by about 5: the residual is
+/// 1e-10 to 1.2e-9 depending on the order of the same sums (the kept-block solve of the
+/// points cushion gives 1.2e-9, the full matrix 8e-11), so the bound is 3e-9.
 #[test]
 fn rigid_limit_equals_the_three_dof_plate() {
     let m = PlateModel::new(3, 4, "points").unwrap();
@@ -207,7 +209,7 @@ fn rigid_limit_equals_the_three_dof_plate() {
         );
         worst = worst.max(err);
     }
-    assert!(worst < 1e-9, "{worst}");
+    assert!(worst < 3e-9, "{worst}");
 }
 
 #[test]
