@@ -125,9 +125,12 @@ pub struct Scaled {
     damp: Option<(DampKey, Option<Vec<f64>>)>,
     /// The split block's eigenvalues, undamped (keyed on `E`, `nu`) and first order (keyed
     /// as `damp`); `None`: the solver failed.
-    known_u: Option<([u64; 2], Option<Vec<(f64, f64)>>)>,
-    known_d: Option<(DampKey, Option<Vec<(f64, f64)>>)>,
+    known_u: Known<[u64; 2]>,
+    known_d: Known<DampKey>,
 }
+
+/// A cached list of eigenvalues under its key (`None` inside: the solver failed).
+type Known<K> = Option<(K, Option<Vec<(f64, f64)>>)>;
 
 /// Eigenvalues of the `d x d` row-major `a` (destroyed) by the scalar solver.
 fn eigenvalues(a: &mut [f64], d: usize) -> Option<Vec<(f64, f64)>> {
@@ -138,7 +141,7 @@ fn eigenvalues(a: &mut [f64], d: usize) -> Option<Vec<(f64, f64)>> {
 
 /// `known` := the cached `got`, or `make()` stored under `key`; `false` if that failed.
 fn cached<K: PartialEq + Copy>(
-    slot: &mut Option<(K, Option<Vec<(f64, f64)>>)>,
+    slot: &mut Known<K>,
     key: K,
     make: impl FnOnce() -> Option<Vec<(f64, f64)>>,
     known: &mut Vec<(f64, f64)>,
