@@ -6,11 +6,13 @@ eekrs: the kernel's whole grid call (``PlateKernel.sweep_grid``: matrices built 
 batched QR, root report). NumPy: the matrices of every point from ``PlateKernel.matrices``
 (not timed), stacked ``A = L^-1 K L^-T`` built with NumPy (not timed), then timed only
 ``numpy.linalg.eigvals`` on the stack plus the root selection and sort, as
-bench/bench_sweep.py times its NumPy peer. Medians of ``--repeat``; the ratio printed is
-NumPy time / eekrs time (the issue asks >= 3 at the default basis, n_diam = 3, n_radial = 4).
+bench/bench_sweep.py times its NumPy peer. ``--damped``: the physical presets' loss factors,
+so both solve the ``2n`` first-order matrix ``[[0, I], [-Kt, -Ct]]``. Medians of
+``--repeat``, the peers alternated; the ratio printed is NumPy time / eekrs time (the issue
+asks >= 3 at the default basis: ``eekrs.Plate`` has n_diam = 5, n_radial = 4, 44 DOF).
 
 Run:
-    python bench/bench_plate.py [--n 4000] [--repeat 5] [--n-diam 3] [--n-radial 4]
+    python bench/bench_plate.py [--n 4000] [--repeat 5] [--n-diam 3] [--n-radial 4] [--damped]
 """
 
 from __future__ import annotations
@@ -38,24 +40,41 @@ def base_vector() -> np.ndarray:
     return np.array([v[k] for k in names])
 
 
-def stacked(kern: _eekrs.PlateKernel, base: np.ndarray, mu: np.ndarray) -> np.ndarray:
-    m_list, k_list = [], []
+def stacked(kern: _eekrs.PlateKernel, base: np.ndarray, mu: np.ndarray, damped: bool) -> np.ndarray:
+    """``L^-1 K L^-T`` per point, or the first-order ``[[0, I], [-Kt, -Ct]]`` when damped."""
+    mats: list[list[np.ndarray]] = [[], [], []]
     for x in mu:
         v = base.copy()
         v[0] = x
-        m, k, _, _ = kern.matrices(v)
-        m_list.append(m)
-        k_list.append(k)
-    m, k = np.stack(m_list), np.stack(k_list)
-    lo = np.linalg.cholesky(m)
-    li = np.linalg.inv(lo)
-    return li @ k @ np.swapaxes(li, -1, -2)
+        m, k, c, _ = kern.matrices(v)
+        for lst, a in zip(mats, (m, k, c), strict=True):
+            lst.append(a)
+    m, k, c = (np.stack(x) for x in mats)
+    li = np.linalg.inv(np.linalg.cholesky(m))
+    lt = np.swapaxes(li, -1, -2)
+    kt = li @ k @ lt
+    if not damped:
+        return kt
+    n = kt.shape[-1]
+    a = np.zeros((len(mu), 2 * n, 2 * n))
+    a[:, :n, n:] = np.eye(n)
+    a[:, n:, :n] = -kt
+    a[:, n:, n:] = -(li @ c @ lt)
+    return a
 
 
-def numpy_roots(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    nu = np.linalg.eigvals(a)
-    lam = np.sqrt(-nu.astype(complex))
-    lam = np.where(lam.imag < 0, -lam, lam)
+def numpy_roots(a: np.ndarray, damped: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Roots of the stack as the kernel reports them: undamped ``lambda = sqrt(-nu)`` in the
+    upper half-plane; first order the ``n`` roots with ``Im >= 0`` (the pairs' upper
+    halves); sorted by frequency, ties by ``sigma``."""
+    if damped:
+        lam = np.linalg.eigvals(a)
+        n = a.shape[-1] // 2
+        lam = np.take_along_axis(lam, np.argsort(-lam.imag, axis=-1), -1)[:, :n]
+    else:
+        nu = np.linalg.eigvals(a)
+        lam = np.sqrt(-nu.astype(complex))
+        lam = np.where(lam.imag < 0, -lam, lam)
     f, s = lam.imag / TWO_PI + 0.0, lam.real + 0.0
     o = np.lexsort((s, f), axis=-1)
     return np.take_along_axis(f, o, -1), np.take_along_axis(s, o, -1)
@@ -68,11 +87,20 @@ def main() -> None:
     ap.add_argument("--n-diam", type=int, default=3)
     ap.add_argument("--n-radial", type=int, default=4)
     ap.add_argument("--cushion", default="points")
+    ap.add_argument(
+        "--damped",
+        action="store_true",
+        help="plate and cushion loss factors of the physical presets (2n first order)",
+    )
     a = ap.parse_args()
     kern = _eekrs.PlateKernel(a.n_diam, a.n_radial, a.cushion)
     base = base_vector()
+    if a.damped:
+        names = list(_eekrs.PLATE_PARAM_NAMES)
+        base[names.index("eta_p")] = 5e-3
+        base[names.index("eta_c")] = 0.05
     mu = np.linspace(0.0, 0.6, a.n)
-    stack = stacked(kern, base, mu)
+    stack = stacked(kern, base, mu, a.damped)
     t_e, t_n = [], []
     out = None
     for _ in range(a.repeat):
@@ -80,14 +108,15 @@ def main() -> None:
         out = kern.sweep_grid(base, [0], [mu], 0, a.n, True)
         t_e.append(time.perf_counter() - t)
         t = time.perf_counter()
-        f, _s = numpy_roots(stack)
+        f, _s = numpy_roots(stack, a.damped)
         t_n.append(time.perf_counter() - t)
     te, tn = statistics.median(t_e), statistics.median(t_n)
     n = kern.n_dof
     fe = np.asarray(out["f_hz"]).reshape(a.n, n)
     err = np.max(np.abs(fe - f)) * TWO_PI / np.max(np.abs(f * TWO_PI))
     print(
-        f"plate {a.n_radial} x {a.n_diam} ({n} DOF, {a.cushion}), {a.n} points, "
+        f"plate {a.n_radial} x {a.n_diam} ({n} DOF, {a.cushion}, "
+        f"{'damped, 2n first order' if a.damped else 'undamped'}), {a.n} points, "
         f"eekrs threads {_eekrs.num_threads()}, OPENBLAS_NUM_THREADS="
         f"{os.environ['OPENBLAS_NUM_THREADS']}"
     )
