@@ -35,7 +35,11 @@
 //!
 //! `K = K_plate + K_cush + K_mu`. Undamped and not spinning: eigenvalues of
 //! `L^-1 K L^-T` (`M = L L^T`); else the `2n` first-order problem: solved in groups of
-//! lanes by [`super::system`], like `LinearModel`.
+//! lanes by [`super::system`], like `LinearModel`. The geometry's integrals are
+//! mass-normalised once per thread ([`scaled`]), so a sweep's point costs `O(n^2)` before
+//! the solve; on the points cushion at rest the `sin n th` families with even `n >= 2`
+//! (zero at all four points) are an exactly decoupled block whose eigenvalues come from
+//! the same cache, and the batched solver sees only the rest ([`System::build_solved`]).
 
 pub mod basis;
 pub mod params;
@@ -297,7 +301,7 @@ impl PlateModel {
     }
 
     /// `K_plate`, `K_cush`, `K_mu` at `p` from units `u` (physical, or mass-normalised by
-    /// [`Units::scaled`]: the same sums either way) into `kp`, `kc`, `kmu` (`n^2` each).
+    /// [`scaled`]: the same sums either way) into `kp`, `kc`, `kmu` (`n^2` each).
     pub fn combine(
         &self,
         u: &Units,

@@ -179,7 +179,7 @@ impl Scaled {
     }
 
     /// The velocity matrix without `G` at `p` into `ct`
-    /// ([`PlateModel::damping`] from `kp`, `kc`, the mass-normalised `K_plate` and `K_cush`
+    /// (`PlateModel::damping` from `kp`, `kc`, the mass-normalised `K_plate` and `K_cush`
     /// at `p`), from the cache when its slots are unchanged; `false` if the modal
     /// eigensolver fails.
     pub fn damping(
