@@ -44,17 +44,13 @@ pub trait System: Sync {
     /// Cholesky factor of `M` into `l` (`n^2`); `scratch` is the model's to use. `false`
     /// when the point cannot be built (M not SPD, an entry not finite).
     fn build(&self, p: &[f64], l: &mut [f64], a: &mut [f64], scratch: &mut Vec<f64>) -> bool;
-    /// Rows of the matrix the solver gets at `p` for its roots: the whole problem (`n` or
-    /// `2n`) unless the model splits off an exactly decoupled block
-    /// ([`System::build_solved`]).
-    fn solved_rows(&self, p: &[f64]) -> usize {
-        if self.first_order(p) {
-            2 * self.n()
-        } else {
-            self.n()
-        }
+    /// DOFs of the block the solver gets at `p` for its roots (its matrix has that many rows,
+    /// twice that first order): all `n` unless the model splits off an exactly decoupled
+    /// block ([`System::build_solved`]).
+    fn solved_dofs(&self, _p: &[f64]) -> usize {
+        self.n()
     }
-    /// The matrix of [`System::solved_rows`] rows at `p` into `a`, and the eigenvalues of the
+    /// The matrix of the [`System::solved_dofs`] block at `p` into `a`, and the eigenvalues of the
     /// rest of the problem (a block the matrix is exactly block triangular against) into
     /// `known` as `(re, im)`; by default [`System::build`] with nothing split off.
     fn build_solved(
@@ -163,7 +159,8 @@ fn roots_group<S: System + ?Sized>(
     let mut kind = [(false, 0usize); LANES];
     for (i, x) in kind[..k].iter_mut().enumerate() {
         let p = &ps[i * np..(i + 1) * np];
-        *x = (s.first_order(p), s.solved_rows(p));
+        let first = s.first_order(p);
+        *x = (first, s.solved_dofs(p) * if first { 2 } else { 1 });
     }
     let mut done = [false; LANES];
     for start in 0..k {

@@ -89,6 +89,8 @@ pub struct PlateModel {
     /// block diagonal); `kept`: the rest. Empty for the ring.
     split: Vec<usize>,
     kept: Vec<usize>,
+    /// `0..n`.
+    all: Vec<usize>,
 }
 
 /// The matrices of one point (row-major `n x n`).
@@ -161,6 +163,7 @@ impl PlateModel {
             ang_g,
             split,
             kept,
+            all: (0..n).collect(),
         })
     }
 
@@ -510,65 +513,17 @@ impl System for PlateModel {
     fn first_order(&self, p: &[f64]) -> bool {
         p.len() == PLATE_NPARAM && PlateParams::resolve(p).first_order()
     }
-    /// From this thread's mass-normalised geometry ([`scaled`]): `O(n^2)` per point when
-    /// the geometry repeats.
     fn build(&self, v: &[f64], l: &mut [f64], a: &mut [f64], scratch: &mut Vec<f64>) -> bool {
         let Ok(p) = PlateParams::from_slice(v) else {
             return false;
         };
-        let n = self.n();
-        let nn = n * n;
-        if scratch.len() < 4 * nn {
-            scratch.resize(4 * nn, 0.0);
-        }
-        let (kp, rest) = scratch.split_at_mut(nn);
-        let (kc, rest) = rest.split_at_mut(nn);
-        let (kmu, rest) = rest.split_at_mut(nn);
-        let ct = &mut rest[..nn];
-        let ok = scaled::with(self, &p, |s| {
-            let Some(sl) = &s.l else {
-                return false;
-            };
-            l.copy_from_slice(sl);
-            self.combine(&s.u, &p, kp, kc, kmu);
-            if !p.first_order() {
-                for i in 0..nn {
-                    a[i] = kp[i] + kc[i] + kmu[i];
-                }
-                return true;
-            }
-            if !s.damping(self, &p, kp, kc, ct) {
-                return false;
-            }
-            if p.omega != 0.0 {
-                for (c, g) in ct.iter_mut().zip(&s.u.g1) {
-                    *c += p.omega * g;
-                }
-            }
-            let d = 2 * n;
-            a.fill(0.0);
-            for i in 0..n {
-                a[i * d + n + i] = 1.0;
-                for j in 0..n {
-                    a[(n + i) * d + j] = -(kp[i * n + j] + kc[i * n + j] + kmu[i * n + j]);
-                    a[(n + i) * d + n + j] = -ct[i * n + j];
-                }
-            }
-            true
-        });
-        ok && a.iter().all(|x| x.is_finite())
+        self.assemble(&p, &self.all, None, l, a, scratch)
     }
-    fn solved_rows(&self, v: &[f64]) -> usize {
-        let p = PlateParams::resolve(v);
-        let rows = if v.len() == PLATE_NPARAM && self.splits(&p) {
+    fn solved_dofs(&self, v: &[f64]) -> usize {
+        if v.len() == PLATE_NPARAM && self.splits(&PlateParams::resolve(v)) {
             self.kept.len()
         } else {
             self.n()
-        };
-        if self.first_order(v) {
-            2 * rows
-        } else {
-            rows
         }
     }
     /// The kept block of [`System::build`]'s matrix (rows and columns of `kept`, and of
@@ -586,9 +541,35 @@ impl System for PlateModel {
         let Ok(p) = PlateParams::from_slice(v) else {
             return false;
         };
-        if !self.splits(&p) {
-            return self.build(v, l, a, scratch);
+        if self.splits(&p) {
+            self.assemble(&p, &self.kept, Some(known), l, a, scratch)
+        } else {
+            self.assemble(&p, &self.all, None, l, a, scratch)
         }
+    }
+}
+
+impl PlateModel {
+    /// Whether the roots at `p` come from the kept block plus the split one (points
+    /// cushion, not spinning: `G` couples `sin n th` to `cos n th`).
+    fn splits(&self, p: &PlateParams) -> bool {
+        !self.split.is_empty() && p.omega == 0.0
+    }
+
+    /// The eigenproblem matrix on the DOFs `rows` (`self.all`, or `self.kept` when
+    /// [`PlateModel::splits`], with the split block's eigenvalues into `known`) at `p` into
+    /// `a` and the Cholesky factor of `M` into `l`, from this thread's mass-normalised
+    /// geometry ([`scaled`]): `O(n^2)` per point when the geometry repeats. `false` when `M`
+    /// is not positive definite, the modal eigensolver fails or an entry is not finite.
+    fn assemble(
+        &self,
+        p: &PlateParams,
+        rows: &[usize],
+        known: Option<&mut Vec<(f64, f64)>>,
+        l: &mut [f64],
+        a: &mut [f64],
+        scratch: &mut Vec<f64>,
+    ) -> bool {
         let n = self.n();
         let nn = n * n;
         if scratch.len() < 4 * nn {
@@ -598,31 +579,39 @@ impl System for PlateModel {
         let (kc, rest) = rest.split_at_mut(nn);
         let (kmu, rest) = rest.split_at_mut(nn);
         let ct = &mut rest[..nn];
-        let (kept, split) = (&self.kept, &self.split);
-        let ok = scaled::with(self, &p, |s| {
+        let r = rows.len();
+        let first = p.first_order();
+        let d = if first { 2 * r } else { r };
+        let a = &mut a[..d * d];
+        let ok = scaled::with(self, p, |s| {
             let Some(sl) = &s.l else {
                 return false;
             };
             l.copy_from_slice(sl);
-            self.combine(&s.u, &p, kp, kc, kmu);
-            let r = kept.len();
-            if !p.first_order() {
-                for (i, &ki) in kept.iter().enumerate() {
-                    for (j, &kj) in kept.iter().enumerate() {
+            self.combine(&s.u, p, kp, kc, kmu);
+            if !first {
+                for (i, &ki) in rows.iter().enumerate() {
+                    for (j, &kj) in rows.iter().enumerate() {
                         let ij = ki * n + kj;
                         a[i * r + j] = kp[ij] + kc[ij] + kmu[ij];
                     }
                 }
-                return s.known_undamped(&p, split, kp, known);
+                return known.is_none_or(|k| s.known_undamped(p, &self.split, kp, k));
             }
-            if !s.damping(self, &p, kp, kc, ct) || !s.known_damped(split, kp, ct, known) {
+            if !s.damping(self, p, kp, kc, ct)
+                || !known.is_none_or(|k| s.known_damped(&self.split, kp, ct, k))
+            {
                 return false;
             }
-            let d = 2 * r;
-            a[..d * d].fill(0.0);
-            for (i, &ki) in kept.iter().enumerate() {
+            if p.omega != 0.0 {
+                for (c, g) in ct.iter_mut().zip(&s.u.g1) {
+                    *c += p.omega * g;
+                }
+            }
+            a.fill(0.0);
+            for (i, &ki) in rows.iter().enumerate() {
                 a[i * d + r + i] = 1.0;
-                for (j, &kj) in kept.iter().enumerate() {
+                for (j, &kj) in rows.iter().enumerate() {
                     let ij = ki * n + kj;
                     a[(r + i) * d + j] = -(kp[ij] + kc[ij] + kmu[ij]);
                     a[(r + i) * d + r + j] = -ct[ij];
@@ -631,14 +620,6 @@ impl System for PlateModel {
             true
         });
         ok && a.iter().all(|x| x.is_finite())
-    }
-}
-
-impl PlateModel {
-    /// Whether the roots at `p` come from the kept block plus the split one (points
-    /// cushion, not spinning: `G` couples `sin n th` to `cos n th`).
-    fn splits(&self, p: &PlateParams) -> bool {
-        !self.split.is_empty() && p.omega == 0.0
     }
 }
 
