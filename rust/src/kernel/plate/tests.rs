@@ -324,6 +324,40 @@ fn damped_matrices_match_the_roots() {
     }
 }
 
+/// On the points cushion at rest the kept block and the cached split block give the roots
+/// of the whole problem (the physical matrices from `matrices`, solved as a LinearModel),
+/// undamped and damped.
+#[test]
+fn split_block_gives_the_whole_problems_roots() {
+    for nd in [3, 5] {
+        let m = PlateModel::new(nd, 4, "points").unwrap();
+        let n = m.n();
+        assert_eq!(m.solved_dofs(&vec_g()), n - 4 * (nd / 2));
+        for damped in [false, true] {
+            let mut v = vec_g();
+            if damped {
+                v[17] = 0.01;
+                v[18] = 0.05;
+            }
+            let [mm, k, c, _] = m.matrices(&v).unwrap();
+            let c = damped.then_some(c);
+            let lm = crate::kernel::linear::LinearModel::new(n, mm, k, c, vec![], vec![], vec![])
+                .unwrap();
+            let (f, s) = roots(&m, &v);
+            let (mut f2, mut s2) = (vec![0.0; n], vec![0.0; n]);
+            assert!(lm.roots(&[], &mut f2, &mut s2));
+            let top = f[n - 1] * TWO_PI;
+            for i in 0..n {
+                assert!(
+                    (f[i] - f2[i]).abs() * TWO_PI < 1e-9 * top,
+                    "{nd} {damped} {i}"
+                );
+                assert!((s[i] - s2[i]).abs() < 1e-9 * top, "{nd} {damped} {i}");
+            }
+        }
+    }
+}
+
 #[test]
 fn identical_for_any_thread_count() {
     let m = PlateModel::new(3, 4, "points").unwrap();
