@@ -294,6 +294,28 @@ fn uniform_modal_damping_gives_minus_zeta_omega() {
     }
 }
 
+/// Asserts that the kernel's roots at `v` are those of `(M, C, K)` solved as a
+/// `LinearModel` to 1e-9 of the largest root; returns the kernel's `f_hz` and that root.
+fn roots_match_linear(
+    m: &PlateModel,
+    v: &[f64],
+    [mm, k]: [Vec<f64>; 2],
+    c: Option<Vec<f64>>,
+    what: &str,
+) -> (Vec<f64>, f64) {
+    let n = m.n();
+    let lm = crate::kernel::linear::LinearModel::new(n, mm, k, c, vec![], vec![], vec![]).unwrap();
+    let (f, s) = roots(m, v);
+    let (mut f2, mut s2) = (vec![0.0; n], vec![0.0; n]);
+    assert!(lm.roots(&[], &mut f2, &mut s2));
+    let top = f[n - 1] * TWO_PI;
+    for i in 0..n {
+        assert!((f[i] - f2[i]).abs() * TWO_PI < 1e-9 * top, "{what}: {i}");
+        assert!((s[i] - s2[i]).abs() < 1e-9 * top, "{what}: {i}");
+    }
+    (f, top)
+}
+
 #[test]
 fn damped_matrices_match_the_roots() {
     // The first-order roots equal those of (M, C + G, K) from `matrices` solved as a
@@ -306,18 +328,8 @@ fn damped_matrices_match_the_roots() {
     v[17] = 0.01;
     v[18] = 0.05;
     let [mm, k, c, g] = m.matrices(&v).unwrap();
-    let n = m.n();
     let cg: Vec<f64> = c.iter().zip(&g).map(|(a, b)| a + b).collect();
-    let lm = crate::kernel::linear::LinearModel::new(n, mm, k, Some(cg), vec![], vec![], vec![])
-        .unwrap();
-    let (f, s) = roots(&m, &v);
-    let (mut f2, mut s2) = (vec![0.0; n], vec![0.0; n]);
-    assert!(lm.roots(&[], &mut f2, &mut s2));
-    let top = f[n - 1] * TWO_PI;
-    for i in 0..n {
-        assert!((f[i] - f2[i]).abs() * TWO_PI < 1e-9 * top, "{i}");
-        assert!((s[i] - s2[i]).abs() < 1e-9 * top, "{i}");
-    }
+    let (f, top) = roots_match_linear(&m, &v, [mm, k], Some(cg), "spinning");
     let modes = m.modes(&v).unwrap();
     for (i, md) in modes.iter().enumerate() {
         assert!((md.f_hz - f[i]).abs() * TWO_PI < 1e-7 * top);
@@ -340,20 +352,8 @@ fn split_block_gives_the_whole_problems_roots() {
                 v[18] = 0.05;
             }
             let [mm, k, c, _] = m.matrices(&v).unwrap();
-            let c = damped.then_some(c);
-            let lm = crate::kernel::linear::LinearModel::new(n, mm, k, c, vec![], vec![], vec![])
-                .unwrap();
-            let (f, s) = roots(&m, &v);
-            let (mut f2, mut s2) = (vec![0.0; n], vec![0.0; n]);
-            assert!(lm.roots(&[], &mut f2, &mut s2));
-            let top = f[n - 1] * TWO_PI;
-            for i in 0..n {
-                assert!(
-                    (f[i] - f2[i]).abs() * TWO_PI < 1e-9 * top,
-                    "{nd} {damped} {i}"
-                );
-                assert!((s[i] - s2[i]).abs() < 1e-9 * top, "{nd} {damped} {i}");
-            }
+            let what = format!("n_diam {nd}, damped {damped}");
+            roots_match_linear(&m, &v, [mm, k], damped.then_some(c), &what);
         }
     }
 }
