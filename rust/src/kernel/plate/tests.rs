@@ -181,7 +181,9 @@ fn rigid_roots(v: &[f64]) -> Vec<f64> {
 /// round-off grows like `eps * (elastic / rigid stiffness)` (the matrix is graded: 1e-8 at
 /// `E = 1e16`, 2e-3 at 1e20), so the limit is taken by Richardson extrapolation in `1/E`
 /// from `E = 1e13, 2e13, 4e13` (where both are small), which cancels the `1/E` and
-/// `1/E^2` terms.
+/// `1/E^2` terms. The extrapolation multiplies the round-off by about 5: the residual is
+/// 1e-10 to 1.2e-9 depending on the order of the same sums (the kept-block solve of the
+/// points cushion gives 1.2e-9, the full matrix 8e-11), so the bound is 3e-9.
 #[test]
 fn rigid_limit_equals_the_three_dof_plate() {
     let m = PlateModel::new(3, 4, "points").unwrap();
@@ -207,7 +209,7 @@ fn rigid_limit_equals_the_three_dof_plate() {
         );
         worst = worst.max(err);
     }
-    assert!(worst < 1e-9, "{worst}");
+    assert!(worst < 3e-9, "{worst}");
 }
 
 #[test]
@@ -292,6 +294,28 @@ fn uniform_modal_damping_gives_minus_zeta_omega() {
     }
 }
 
+/// Asserts that the kernel's roots at `v` are those of `(M, C, K)` solved as a
+/// `LinearModel` to 1e-9 of the largest root; returns the kernel's `f_hz` and that root.
+fn roots_match_linear(
+    m: &PlateModel,
+    v: &[f64],
+    [mm, k]: [Vec<f64>; 2],
+    c: Option<Vec<f64>>,
+    what: &str,
+) -> (Vec<f64>, f64) {
+    let n = m.n();
+    let lm = crate::kernel::linear::LinearModel::new(n, mm, k, c, vec![], vec![], vec![]).unwrap();
+    let (f, s) = roots(m, v);
+    let (mut f2, mut s2) = (vec![0.0; n], vec![0.0; n]);
+    assert!(lm.roots(&[], &mut f2, &mut s2));
+    let top = f[n - 1] * TWO_PI;
+    for i in 0..n {
+        assert!((f[i] - f2[i]).abs() * TWO_PI < 1e-9 * top, "{what}: {i}");
+        assert!((s[i] - s2[i]).abs() < 1e-9 * top, "{what}: {i}");
+    }
+    (f, top)
+}
+
 #[test]
 fn damped_matrices_match_the_roots() {
     // The first-order roots equal those of (M, C + G, K) from `matrices` solved as a
@@ -304,21 +328,33 @@ fn damped_matrices_match_the_roots() {
     v[17] = 0.01;
     v[18] = 0.05;
     let [mm, k, c, g] = m.matrices(&v).unwrap();
-    let n = m.n();
     let cg: Vec<f64> = c.iter().zip(&g).map(|(a, b)| a + b).collect();
-    let lm = crate::kernel::linear::LinearModel::new(n, mm, k, Some(cg), vec![], vec![], vec![])
-        .unwrap();
-    let (f, s) = roots(&m, &v);
-    let (mut f2, mut s2) = (vec![0.0; n], vec![0.0; n]);
-    assert!(lm.roots(&[], &mut f2, &mut s2));
-    let top = f[n - 1] * TWO_PI;
-    for i in 0..n {
-        assert!((f[i] - f2[i]).abs() * TWO_PI < 1e-9 * top, "{i}");
-        assert!((s[i] - s2[i]).abs() < 1e-9 * top, "{i}");
-    }
+    let (f, top) = roots_match_linear(&m, &v, [mm, k], Some(cg), "spinning");
     let modes = m.modes(&v).unwrap();
     for (i, md) in modes.iter().enumerate() {
         assert!((md.f_hz - f[i]).abs() * TWO_PI < 1e-7 * top);
+    }
+}
+
+/// On the points cushion at rest the kept block and the cached split block give the roots
+/// of the whole problem (the physical matrices from `matrices`, solved as a LinearModel),
+/// undamped and damped.
+#[test]
+fn split_block_gives_the_whole_problems_roots() {
+    for nd in [3, 5] {
+        let m = PlateModel::new(nd, 4, "points").unwrap();
+        let n = m.n();
+        assert_eq!(m.solved_dofs(&vec_g()), n - 4 * (nd / 2));
+        for damped in [false, true] {
+            let mut v = vec_g();
+            if damped {
+                v[17] = 0.01;
+                v[18] = 0.05;
+            }
+            let [mm, k, c, _] = m.matrices(&v).unwrap();
+            let what = format!("n_diam {nd}, damped {damped}");
+            roots_match_linear(&m, &v, [mm, k], damped.then_some(c), &what);
+        }
     }
 }
 
