@@ -108,7 +108,7 @@ pub fn eigvals_soa_on<const N: usize, const L: usize>(
     im: &mut [[f64; N]; L],
     ok: &mut [bool; L],
 ) {
-    simd::run(path, Solve { h, re, im, ok });
+    simd::run(path, SolveSoa { h, re, im, ok });
 }
 
 /// Eigenvalues of the `L` run-time-size matrices in `h` (destroyed) on `path`: as
@@ -148,6 +148,27 @@ impl<S: Store<L>, O: AsMut<[f64]>, const L: usize> simd::Kernel for Solve<'_, S,
     fn run<const FMA: bool>(self) {
         let mut h = self.h;
         qr::solve::<S, O, L, FMA>(&mut h, self.re, self.im, self.ok);
+    }
+}
+
+/// The arguments of [`qr::solve`] for a compile-time-size batch, for [`simd::run`]. The
+/// batch reaches [`qr::solve`] as its own `&mut` argument, not behind a second reference
+/// (as [`Solve`] with `S = &mut SoaBatch` has it), so that once inlined the compiler still
+/// knows that no other store reaches the matrices: through the double reference the
+/// Hessenberg and QR lane loops of the 6x6 clutch ran partly scalar, +16 % instructions per
+/// solve (callgrind, AVX2).
+struct SolveSoa<'a, const N: usize, const L: usize> {
+    h: &'a mut SoaBatch<N, L>,
+    re: &'a mut [[f64; N]; L],
+    im: &'a mut [[f64; N]; L],
+    ok: &'a mut [bool; L],
+}
+
+impl<const N: usize, const L: usize> simd::Kernel for SolveSoa<'_, N, L> {
+    type Out = ();
+    #[inline(always)]
+    fn run<const FMA: bool>(self) {
+        qr::solve::<SoaBatch<N, L>, [f64; N], L, FMA>(self.h, self.re, self.im, self.ok);
     }
 }
 
