@@ -23,9 +23,9 @@
 
 use nalgebra::SMatrix;
 
-use super::damping::extra_damping;
+use super::damping::{extra_damping_with, ModeCache};
 use super::eig::batch::SoaBatch;
-use super::num::{Lanes, Num};
+use super::num::Num;
 use super::params::{plate, ClutchParams, Param, NPARAM};
 use super::simd;
 
@@ -40,7 +40,8 @@ pub fn cushion_split<T: Num>(k_c: T, gamma: T) -> [T; 4] {
 
 /// The symmetric stiffness `K_s` and friction part `K_mu` (row-major) from the contact
 /// radius `r` and the parameters: the one description of the clutch's `K`, for one point
-/// (`T = f64`, [`stiffness_parts`]) or a lane group (`T = Lanes<W>`, the sweeps' builder).
+/// ([`stiffness_parts`], [`scaled_stiffness`]) and, lane by lane, for the sweeps' lane
+/// builder ([`scaled_stiffness_lanes`]).
 #[inline(always)]
 pub fn stiffness<T: Num>(r: T, k_c: T, gamma: T, k_f: T, mu: T, l: T) -> [[[T; 6]; 6]; 2] {
     let [kxf, kxr, kyf, kyr] = cushion_split(k_c, gamma);
@@ -121,9 +122,10 @@ pub fn scaled_stiffness(p: &ClutchParams, a: &mut [[f64; 6]; 6]) {
 
 /// Lanes `0..ps.len()` of a zeroed batch := [`scaled_stiffness`] of each point (the
 /// sweep's builder). The parameters are first laid out across lanes, then the build
-/// (inertias, square roots, divisions, 36 entries) runs through the same generic
-/// [`stiffness`] as [`scaled_stiffness`], on lane groups ([`Lanes`]) that the compiler
-/// vectorises: the values are the same bit for bit (tested). Lanes past `ps.len()` stay zero.
+/// (inertias, square roots, divisions, 36 entries) runs through the same [`plate`],
+/// [`stiffness`] and [`scaled`] as [`scaled_stiffness`], in a loop over the lanes that the
+/// compiler vectorises: the values are the same bit for bit (tested). Lanes past
+/// `ps.len()` stay zero.
 pub fn scaled_stiffness_lanes<const L: usize>(ps: &[ClutchParams], h: &mut SoaBatch<6, L>) {
     assert!(ps.len() <= L, "{} points for {L} lanes", ps.len());
     let Some(first) = ps.first() else { return };
@@ -213,9 +215,11 @@ impl<const L: usize> simd::Kernel for Build<'_, L> {
     }
 }
 
-/// Lanes `0..L` from the fields, [`W`] lanes at a time through the same [`plate`],
-/// [`stiffness`] and [`scaled`] as the scalar builder, on [`Lanes`] (so each lane gets the
-/// scalar builder's bits, and each operation is one vector instruction over `W` lanes).
+/// Lanes `0..L` from the fields: one loop over the lanes whose body is the scalar builder
+/// itself ([`plate`], [`stiffness`] and [`scaled`] at `T = f64`, as [`scaled_stiffness`]
+/// runs them), which the compiler vectorises across lanes with every entry in registers.
+/// (The same functions on an elementwise lane type gave the same bits but built every
+/// intermediate matrix through memory: 4-5x slower per point, see [`super::num`].)
 #[inline(always)]
 fn lanes_core<const L: usize>(
     f: &[[f64; L]; 12],
@@ -223,59 +227,35 @@ fn lanes_core<const L: usize>(
     n: usize,
     h: &mut SoaBatch<6, L>,
 ) {
-    let mut c = 0;
-    while c + W <= L {
-        chunk::<L, W>(f, has, n, h, c);
-        c += W;
-    }
-    while c < L {
-        chunk::<L, 1>(f, has, n, h, c);
-        c += 1;
-    }
-}
-
-/// Lanes per step of [`lanes_core`] (one 512-bit vector; the 36 entries of a step then fit
-/// the vector registers, where a whole group of 32 lanes would go through memory).
-const W: usize = 8;
-
-/// Lanes `c..c + V` of [`lanes_core`].
-#[inline(always)]
-fn chunk<const L: usize, const V: usize>(
-    f: &[[f64; L]; 12],
-    has: &[[bool; L]; 4],
-    n: usize,
-    h: &mut SoaBatch<6, L>,
-    c: usize,
-) {
-    let g = |k: usize| Lanes::<V>(std::array::from_fn(|p| f[k][c + p]));
-    let o = |k: usize| std::array::from_fn::<bool, V, _>(|p| has[k][c + p]);
-    let [mu, k_f, k_c, gamma, r_i, r_o, l, rho] = [0, 1, 2, 3, 4, 5, 6, 7].map(g);
-    // As `ClutchParams::derived`: the overrides where present.
-    let (m, inertia, r) = plate(r_i, r_o, l, rho);
-    let m_f = Lanes::select(&o(2), g(10), m / Lanes::splat(4.0));
-    let i_x = Lanes::select(&o(0), g(8), inertia);
-    let i_y = Lanes::select(&o(1), g(9), inertia);
-    let r = Lanes::select(&o(3), g(11), r);
-    let k = stiffness(r, k_c, gamma, k_f, mu, l);
-    let a = scaled(&k, [i_x, i_y, m_f, m_f, m_f, m_f]);
-    for i in 0..6 {
-        for j in 0..6 {
-            for p in 0..V {
-                h.0[i][j][c + p] = if c + p < n { a[i][j].0[p] } else { 0.0 };
+    for p in 0..L {
+        let g = |k: usize| f[k][p];
+        // As `ClutchParams::derived`: the overrides where present.
+        let (m, inertia, r) = plate(g(4), g(5), g(6), g(7));
+        let m_f = if has[2][p] { g(10) } else { m / 4.0 };
+        let i_x = if has[0][p] { g(8) } else { inertia };
+        let i_y = if has[1][p] { g(9) } else { inertia };
+        let r = if has[3][p] { g(11) } else { r };
+        let k = stiffness(r, g(2), g(3), g(1), g(0), g(6));
+        let a = scaled(&k, [i_x, i_y, m_f, m_f, m_f, m_f]);
+        for i in 0..6 {
+            for j in 0..6 {
+                h.0[i][j][p] = if p < n { a[i][j] } else { 0.0 };
             }
         }
     }
 }
 
-/// Lane `lane` of a batch := [`first_order_damped`] of `p`.
+/// Lane `lane` of a batch := [`first_order_damped`] of `p` (the modes of `(M, K_s)` from
+/// `cache`, see [`ModeCache`]).
 #[inline]
 pub fn first_order_damped_lane<const L: usize>(
     p: &ClutchParams,
     lane: usize,
     h: &mut SoaBatch<12, L>,
+    cache: &mut ModeCache,
 ) {
     let mut a = [[0.0; 12]; 12];
-    first_order_damped(p, &mut a);
+    first_order_damped_with(p, &mut a, cache);
     for i in 0..12 {
         for j in 0..12 {
             h.0[i][j][lane] = a[i][j];
@@ -290,10 +270,15 @@ pub fn first_order_damped_lane<const L: usize>(
 /// three from [`extra_damping`] (exactly zero, and so without effect on the bits, when
 /// `zeta`, `zeta_k`, `eta_c` and `omega` are zero).
 pub fn first_order_damped(p: &ClutchParams, a: &mut [[f64; 12]; 12]) {
+    first_order_damped_with(p, a, &mut ModeCache::default());
+}
+
+/// [`first_order_damped`], the modes of `(M, K_s)` from `cache` (same values).
+pub fn first_order_damped_with(p: &ClutchParams, a: &mut [[f64; 12]; 12], cache: &mut ModeCache) {
     let d = p.derived();
     let k = stiffness(d.r, p.k_c, p.gamma, p.k_f, p.mu * p.slip, p.l);
     let s = mass_diagonal(p).map(|m| 1.0 / m.sqrt());
-    let extra = extra_damping(p, &d, &k[0], &s);
+    let extra = extra_damping_with(p, &d, &k[0], &s, cache);
     *a = first_order(&k, s, p.alpha, p.beta, &extra);
 }
 
