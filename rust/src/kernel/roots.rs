@@ -48,11 +48,45 @@ pub fn zeta_column(f_hz: &[f64], sigma: &[f64], zeta: &mut [f64]) {
     const STEP: usize = 1 << 14;
     zeta.par_chunks_mut(STEP)
         .zip(f_hz.par_chunks(STEP).zip(sigma.par_chunks(STEP)))
-        .for_each(|(z, (f, s))| {
-            for ((z, &f), &s) in z.iter_mut().zip(f).zip(s) {
-                *z = zeta_of(f, s);
+        .for_each(|(z, (f, s))| simd::dispatch(Zeta { f, s, z }));
+}
+
+/// The arguments of [`zeta_core`], for [`simd::dispatch`].
+struct Zeta<'a> {
+    f: &'a [f64],
+    s: &'a [f64],
+    z: &'a mut [f64],
+}
+
+impl simd::Kernel for Zeta<'_> {
+    type Out = ();
+    #[inline(always)]
+    fn run<const FMA: bool>(self) {
+        zeta_core(self.f, self.s, self.z);
+    }
+}
+
+/// [`zeta_of`] of every root, vectorised: the plain formula of [`abs2`] in one branch-free
+/// loop, then [`zeta_of`] again for the roots where [`abs2`] takes `hypot` (a modulus
+/// outside its plain range, or NaN). Every value is [`zeta_of`]'s, bit for bit.
+#[inline(always)]
+fn zeta_core(f: &[f64], s: &[f64], z: &mut [f64]) {
+    let n = z.len().min(f.len()).min(s.len());
+    let (f, s, z) = (&f[..n], &s[..n], &mut z[..n]);
+    let plain = |a: f64, b: f64| (1e-150..=1e150).contains(&a.abs().max(b.abs()));
+    let mut rare = false;
+    for k in 0..n {
+        let (a, b) = (TWO_PI * f[k], s[k]);
+        rare |= !plain(a, b);
+        z[k] = -b / (a * a + b * b).sqrt() + 0.0;
+    }
+    if rare {
+        for k in 0..n {
+            if !plain(TWO_PI * f[k], s[k]) {
+                z[k] = zeta_of(f[k], s[k]);
             }
-        });
+        }
+    }
 }
 
 /// Principal square root of `a + ib` (`Re >= 0`), without overflow for large arguments.
@@ -661,8 +695,15 @@ mod tests {
         assert_eq!(zeta_of(100.0, 0.0).to_bits(), 0.0f64.to_bits());
         assert!(zeta_of(0.0, 0.0).is_nan() && zeta_of(f64::NAN, f64::NAN).is_nan());
         assert_eq!(zeta_of(0.0, -3.0), 1.0);
-        let f: Vec<f64> = (0..40000).map(|k| k as f64).collect();
-        let s: Vec<f64> = (0..40000).map(|k| -(k as f64) * 1e-3).collect();
+        let mut f: Vec<f64> = (0..40000).map(|k| k as f64).collect();
+        let mut s: Vec<f64> = (0..40000).map(|k| -(k as f64) * 1e-3).collect();
+        // roots outside the plain range of `abs2` (the vectorised column redoes them)
+        let odd = [f64::NAN, 0.0, 1e200, -1e-200, f64::INFINITY, 5e-324, -0.0];
+        for (k, (&a, &b)) in odd.iter().zip(odd.iter().rev()).enumerate() {
+            (f[7 * k + 3], s[7 * k + 3]) = (a, b);
+            (f[20000 + k], s[20000 + k]) = (b, 1.0);
+            (f[39990 + k], s[39990 + k]) = (1.0, a);
+        }
         let mut z = vec![0.0; f.len()];
         zeta_column(&f, &s, &mut z);
         assert!((0..f.len()).all(|k| z[k].to_bits() == zeta_of(f[k], s[k]).to_bits()));
