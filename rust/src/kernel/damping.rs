@@ -39,6 +39,43 @@ fn structure_modes(ks: &[[f64; 6]; 6], s: &[f64; 6]) -> ([f64; 6], [[f64; 6]; 6]
     sym_eigen(&kt)
 }
 
+/// The modes of `(M, K_s)` ([`structure_modes`]) of the last `(K_s, diag(M^-1/2))` asked
+/// for, so that a run of points whose `K_s` and `M` are bitwise the same (a `mu`, `omega`,
+/// `zeta` or `eta_c` sweep: none of them enters `K_s` or `M`) pays one Jacobi instead of
+/// one per point. The modes are a function of those bits alone, so a point's result is the
+/// same whether they are reused or recomputed, and never depends on its neighbours.
+#[derive(Default)]
+pub struct ModeCache {
+    last: Option<CachedModes>,
+}
+
+/// One entry of [`ModeCache`]: the inputs (as bits) and the modes.
+struct CachedModes {
+    ks: [[u64; 6]; 6],
+    s: [u64; 6],
+    modes: ([f64; 6], [[f64; 6]; 6]),
+}
+
+impl ModeCache {
+    /// [`structure_modes`] of `(ks, s)`, reused when the last call had the same bits.
+    pub fn modes(&mut self, ks: &[[f64; 6]; 6], s: &[f64; 6]) -> ([f64; 6], [[f64; 6]; 6]) {
+        let kb = ks.map(|r| r.map(f64::to_bits));
+        let sb = s.map(f64::to_bits);
+        if let Some(c) = &self.last {
+            if c.ks == kb && c.s == sb {
+                return c.modes;
+            }
+        }
+        let modes = structure_modes(ks, s);
+        self.last = Some(CachedModes {
+            ks: kb,
+            s: sb,
+            modes,
+        });
+        modes
+    }
+}
+
 /// The mass-normalised `Ct_modal + Ct_cushion + Gt` of `p` (`d = p.derived()`, `ks` its
 /// `K_s`, `s = diag(M^-1/2)`). Every entry is exactly `0.0` when `zeta`, `zeta_k`, `eta_c`
 /// and `omega` are zero; the modes of `(M, K_s)` are only computed when a damping ratio is
@@ -49,9 +86,20 @@ pub fn extra_damping(
     ks: &[[f64; 6]; 6],
     s: &[f64; 6],
 ) -> [[f64; 6]; 6] {
+    extra_damping_with(p, d, ks, s, &mut ModeCache::default())
+}
+
+/// [`extra_damping`], taking the modes of `(M, K_s)` from `cache` (same values).
+pub fn extra_damping_with(
+    p: &ClutchParams,
+    d: &Derived,
+    ks: &[[f64; 6]; 6],
+    s: &[f64; 6],
+    cache: &mut ModeCache,
+) -> [[f64; 6]; 6] {
     let mut out = [[0.0; 6]; 6];
     let modal = p.has_modal_damping();
-    let modes = (modal || (p.eta_c != 0.0 && p.f_ref.is_none())).then(|| structure_modes(ks, s));
+    let modes = (modal || (p.eta_c != 0.0 && p.f_ref.is_none())).then(|| cache.modes(ks, s));
     if let (true, Some((w2, q))) = (modal, &modes) {
         let w = w2.map(|x| x.max(0.0).sqrt());
         let mut zeta: [f64; 6] = std::array::from_fn(|k| p.zeta_k(k));
@@ -150,6 +198,26 @@ mod tests {
 
     /// With only `alpha`, `beta` set, the first-order matrix is bit for bit the one of the
     /// code before issue 18 (typed in here as it was).
+    /// The cache returns the modes of the inputs it is given: reused for the same bits,
+    /// recomputed when one entry changes (even by one ulp).
+    #[test]
+    fn mode_cache_follows_its_inputs() {
+        let p = sample();
+        let (ks, _) = stiffness_parts(&p);
+        let s = crate::kernel::clutch::mass_diagonal(&p).map(|m| 1.0 / m.sqrt());
+        let mut c = ModeCache::default();
+        let bits = |m: &([f64; 6], [[f64; 6]; 6])| {
+            (m.0.map(f64::to_bits), m.1.map(|r| r.map(f64::to_bits)))
+        };
+        let fresh = structure_modes(&ks, &s);
+        assert_eq!(bits(&c.modes(&ks, &s)), bits(&fresh));
+        assert_eq!(bits(&c.modes(&ks, &s)), bits(&fresh));
+        let mut ks2 = ks;
+        ks2[2][2] = f64::from_bits(ks2[2][2].to_bits() + 1);
+        assert_eq!(bits(&c.modes(&ks2, &s)), bits(&structure_modes(&ks2, &s)));
+        assert_eq!(bits(&c.modes(&ks, &s)), bits(&fresh));
+    }
+
     #[test]
     fn rayleigh_only_matrix_is_bitwise_the_old_one() {
         for (alpha, beta) in [(0.0, 1e-5), (3.0, 0.0), (2.5, 2e-6)] {

@@ -7,6 +7,7 @@
 //! [`super::clutch::first_order_damped`], roots with `Im > 0`.
 
 use super::clutch::{first_order_damped_lane, scaled_stiffness_lanes, scaled_stiffness_lanes_flat};
+use super::damping::ModeCache;
 use super::eig::batch::{self, Path, SoaBatch};
 use super::eig::NoConvergence;
 use super::params::{ClutchParams, NPARAM};
@@ -59,6 +60,7 @@ fn many_flat<const L: usize>(
     ok: &mut [bool],
 ) {
     let n = ok.len();
+    let mut modes = ModeCache::default();
     let mut start = 0;
     while start < n {
         let k = L.min(n - start);
@@ -97,6 +99,7 @@ fn many_flat<const L: usize>(
             &mut f[a * 6..b * 6],
             &mut s[a * 6..b * 6],
             &mut ok[a..b],
+            &mut modes,
         );
         start += k;
     }
@@ -143,6 +146,7 @@ fn groups<const L: usize>(
     s: &mut [f64],
     ok: &mut [bool],
 ) {
+    let mut modes = ModeCache::default();
     for (i, g) in ps.chunks(L).enumerate() {
         let (a, b) = (i * L, i * L + g.len());
         solve_group::<L>(
@@ -151,6 +155,7 @@ fn groups<const L: usize>(
             &mut f[a * 6..b * 6],
             &mut s[a * 6..b * 6],
             &mut ok[a..b],
+            &mut modes,
         );
     }
 }
@@ -160,13 +165,15 @@ fn all_finite(f: &[f64], s: &[f64]) -> bool {
 }
 
 /// At most `L` points: all undamped (6x6) or all damped (12x12) in one batched call,
-/// a mixed group point by point.
+/// a mixed group point by point; the modes of `(M, K_s)` that modal damping needs come
+/// from `modes` (reused while `K_s` and `M` stay bitwise the same).
 fn solve_group<const L: usize>(
     path: Path,
     group: &[ClutchParams],
     f: &mut [f64],
     s: &mut [f64],
     ok: &mut [bool],
+    modes: &mut ModeCache,
 ) {
     let k = group.len();
     if group.iter().all(|p| !p.is_first_order()) {
@@ -176,7 +183,7 @@ fn solve_group<const L: usize>(
     } else if group.iter().all(|p| p.is_first_order()) {
         let mut h = SoaBatch::<12, L>::zeroed();
         for (lane, p) in group.iter().enumerate() {
-            first_order_damped_lane(p, lane, &mut h);
+            first_order_damped_lane(p, lane, &mut h, modes);
         }
         let (mut re, mut im, mut good) = ([[0.0; 12]; L], [[0.0; 12]; L], [false; L]);
         batch::eigvals_soa_on::<12, L>(path, &mut h, &mut re, &mut im, &mut good);
@@ -197,6 +204,7 @@ fn solve_group<const L: usize>(
                 &mut f[i * 6..(i + 1) * 6],
                 &mut s[i * 6..(i + 1) * 6],
                 &mut ok[i..i + 1],
+                modes,
             );
         }
     }
@@ -394,6 +402,38 @@ mod tests {
         }
         // speed changes the roots; slip alone at rest does not (beyond rounding)
         assert_ne!(f[12..18], f[..6]);
+    }
+
+    /// Modal damping through the sweeps' entry: points whose `K_s` and `M` repeat (a `mu`
+    /// and `omega` run, then `k_f` changes, then back) reuse the modes of `(M, K_s)`, with
+    /// the bits of each point solved alone (fresh modes).
+    #[test]
+    fn reused_modes_give_the_bits_of_a_lone_point() {
+        let mut pts = Vec::new();
+        for k in 0..27 {
+            let x = k as f64;
+            pts.push(ClutchParams {
+                mu: 0.02 * x,
+                omega: 10.0 * x,
+                zeta: 0.01,
+                k_f: if (9..18).contains(&k) { 2e7 } else { 3e6 },
+                ..sample()
+            });
+        }
+        let mut z = pts[20];
+        z.zeta_modes[2] = Some(0.05);
+        pts[20] = z;
+        let n = pts.len();
+        let flat: Vec<f64> = pts.iter().flat_map(|p| p.to_array()).collect();
+        let (mut f, mut s, mut ok) = (vec![0.0; 6 * n], vec![0.0; 6 * n], vec![false; n]);
+        clutch_roots_many(&flat, &mut f, &mut s, &mut ok);
+        assert!(ok.iter().all(|&x| x));
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for (i, p) in pts.iter().enumerate() {
+            let (fi, si) = roots(p);
+            assert_eq!(bits(&f[6 * i..6 * i + 6]), bits(&fi), "point {i}");
+            assert_eq!(bits(&s[6 * i..6 * i + 6]), bits(&si), "point {i}");
+        }
     }
 
     #[test]
