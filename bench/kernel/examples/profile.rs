@@ -23,8 +23,8 @@ use eekrs::kernel::eig::batch::SoaBatch;
 use eekrs::kernel::params::ClutchParams;
 use eekrs::kernel::solve::clutch_roots_many;
 use eekrs::kernel::summary::SummaryColumns;
-use eekrs::kernel::sweep::{run_summary, Axis, ClutchModel, Grid};
-use eekrs_kernel_bench::plate_g;
+use eekrs::kernel::sweep::{run_summary, ClutchModel};
+use eekrs_kernel_bench::{mu_kf_grid, plate_g};
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -111,20 +111,7 @@ fn main() {
         "summary" => {
             let base = g.to_array();
             let (mu, kf) = axes(side);
-            let grid = Grid::new(
-                &base,
-                vec![
-                    Axis {
-                        slot: 0,
-                        values: &mu,
-                    },
-                    Axis {
-                        slot: 1,
-                        values: &kf,
-                    },
-                ],
-            )
-            .expect("a grid");
+            let grid = mu_kf_grid(&base, &mu, &kf);
             let (mut smax, mut fmax, mut disc) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
             let (mut unst, mut ok) = (vec![false; n], vec![false; n]);
             for _ in 0..repeat {

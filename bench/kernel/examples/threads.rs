@@ -27,8 +27,8 @@ use eekrs::kernel::eig::batch::Path;
 use eekrs::kernel::params::{ClutchParams, NPARAM};
 use eekrs::kernel::solve::{clutch_roots_many, clutch_roots_on};
 use eekrs::kernel::summary::{summarize_chunk, SummaryColumns};
-use eekrs::kernel::sweep::{run_summary, Axis, ClutchModel, Grid, PointSource, CHUNK};
-use eekrs_kernel_bench::plate_g;
+use eekrs::kernel::sweep::{run_summary, ClutchModel, Grid, PointSource, CHUNK};
+use eekrs_kernel_bench::{mu_kf_grid, plate_g};
 use rayon::prelude::*;
 use rayon::ThreadPool;
 use std::time::Instant;
@@ -366,17 +366,7 @@ fn main() {
     let kf: Vec<f64> = (0..n_kf)
         .map(|j| 1e7 * 10f64.powf(j as f64 / (n_kf - 1) as f64))
         .collect();
-    let axes = vec![
-        Axis {
-            slot: 0,
-            values: &mu,
-        },
-        Axis {
-            slot: 1,
-            values: &kf,
-        },
-    ];
-    let grid = Grid::new(&base, axes).unwrap();
+    let grid = mu_kf_grid(&base, &mu, &kf);
     let n = grid.len() as usize;
     let mut out = Cols::new(n);
     let rate = |t: f64| n as f64 / t / 1e3;

@@ -1,6 +1,7 @@
 //! What the criterion benchmarks and the examples of this package share.
 
-use eekrs::kernel::params::ClutchParams;
+use eekrs::kernel::params::{ClutchParams, Param};
+use eekrs::kernel::sweep::{Axis, Grid};
 
 /// Plate G of the paper (undamped).
 pub fn plate_g() -> ClutchParams {
@@ -27,4 +28,14 @@ pub fn plate_g() -> ClutchParams {
         f_ref: None,
         zeta_modes: [None; 6],
     }
+}
+
+/// The `mu` x `k_f` grid (last axis fastest) around the parameter vector `base`, as the
+/// sweep examples run it.
+pub fn mu_kf_grid<'a>(base: &'a [f64], mu: &'a [f64], k_f: &'a [f64]) -> Grid<'a> {
+    let axis = |slot: Param, values: &'a [f64]| Axis {
+        slot: slot as usize,
+        values,
+    };
+    Grid::new(base, vec![axis(Param::Mu, mu), axis(Param::KF, k_f)]).expect("two distinct slots")
 }
