@@ -153,10 +153,15 @@ pub(super) fn deflate<S: Store<L>, const L: usize>(
             break;
         }
     }
-    for k in 1..n {
-        for p in 0..L {
-            let z = cut[p].has(k);
-            h.m(k, k - 1)[p] = if z { 0.0 } else { h.e(k, k - 1)[p] };
+    // Only the cut subdiagonals (rarely more than one or two per lane): the same entries
+    // as a select over every `k` and lane, which on the 6x6 clutch compiled to 7x the
+    // instructions (a variable shift per lane and entry).
+    for p in 0..L {
+        let mut c = cut[p];
+        while c != zero {
+            let k = c.tz();
+            c &= c - S::Mask::ONE;
+            h.m(k, k - 1)[p] = 0.0;
         }
     }
 }
