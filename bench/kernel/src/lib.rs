@@ -3,6 +3,16 @@
 use eekrs::kernel::params::{ClutchParams, Param};
 use eekrs::kernel::sweep::{Axis, Grid};
 
+/// The `mu` x `k_f` grid (last axis fastest) around the parameter vector `base`, as the
+/// sweep examples run it.
+pub fn mu_kf_grid<'a>(base: &'a [f64], mu: &'a [f64], k_f: &'a [f64]) -> Grid<'a> {
+    let axis = |slot: Param, values: &'a [f64]| Axis {
+        slot: slot as usize,
+        values,
+    };
+    Grid::new(base, vec![axis(Param::Mu, mu), axis(Param::KF, k_f)]).expect("two distinct slots")
+}
+
 /// Plate G of the paper (undamped).
 pub fn plate_g() -> ClutchParams {
     ClutchParams {
@@ -28,14 +38,4 @@ pub fn plate_g() -> ClutchParams {
         f_ref: None,
         zeta_modes: [None; 6],
     }
-}
-
-/// The `mu` x `k_f` grid (last axis fastest) around the parameter vector `base`, as the
-/// sweep examples run it.
-pub fn mu_kf_grid<'a>(base: &'a [f64], mu: &'a [f64], k_f: &'a [f64]) -> Grid<'a> {
-    let axis = |slot: Param, values: &'a [f64]| Axis {
-        slot: slot as usize,
-        values,
-    };
-    Grid::new(base, vec![axis(Param::Mu, mu), axis(Param::KF, k_f)]).expect("two distinct slots")
 }
