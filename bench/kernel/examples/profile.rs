@@ -10,7 +10,9 @@
 //! - `many`: `solve::clutch_roots_many` on flat parameter vectors (build, solve, report);
 //! - `summary`: `sweep::run_summary` over the grid on a one-thread pool (what
 //!   `eekrs.sweep(..., summary=True)` runs, without Python);
-//! - `damped` / `spinning`: `many` with `beta = 1e-5` / 2000 rpm and `zeta = 0.01`.
+//! - `damped` / `spinning`: `many` with `beta = 1e-5` / 2000 rpm and `zeta = 0.01`;
+//! - `campbell`: `spinning` on a `mu` x `omega` grid (`omega` up to 2000 rpm), where `K_s` and
+//!   `M` never change, so the modes of `(M, K_s)` are reused (`damping::ModeCache`).
 //!
 //! The grid is plate G with `mu` linear in [0, 0.6] x `k_f` geometric in [1e7, 1e8] N/m
 //! (as `bench_sweep.py`).
@@ -82,13 +84,20 @@ fn main() {
                 times.push(t.elapsed().as_secs_f64());
             }
         }
-        "many" | "damped" | "spinning" => {
+        "many" | "damped" | "spinning" | "campbell" => {
             let v = match mode {
                 "many" => flat(side, |mu, k_f| ClutchParams { mu, k_f, ..g }),
                 "damped" => flat(side, |mu, k_f| ClutchParams {
                     mu,
                     k_f,
                     beta: 1e-5,
+                    ..g
+                }),
+                "campbell" => flat(side, |mu, k_f| ClutchParams {
+                    mu,
+                    // the k_f axis of the grid (1e7..1e8) as a speed of 0..2000 rpm
+                    omega: (k_f.log10() - 7.0) * 2000.0 * std::f64::consts::PI / 30.0,
+                    zeta: 0.01,
                     ..g
                 }),
                 _ => flat(side, |mu, k_f| ClutchParams {
@@ -129,7 +138,7 @@ fn main() {
             }
             assert!(ok.iter().all(|&x| x), "a point did not converge");
         }
-        _ => panic!("MODE is build, many, summary, damped or spinning, not {mode:?}"),
+        _ => panic!("MODE is build, many, summary, damped, spinning or campbell, not {mode:?}"),
     }
     let t = median(times);
     println!(
