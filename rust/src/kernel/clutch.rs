@@ -25,7 +25,6 @@ use nalgebra::SMatrix;
 
 use super::damping::{extra_damping_with, ModeCache};
 use super::eig::batch::SoaBatch;
-use super::num::Num;
 use super::params::{plate, ClutchParams, Param, NPARAM};
 use super::simd;
 
@@ -33,8 +32,8 @@ pub type Mat6 = SMatrix<f64, 6, 6>;
 
 /// Cushion spring stiffnesses `(k_xf, k_xr, k_yf, k_yr)` from paper Eq. 1.
 #[inline(always)]
-pub fn cushion_split<T: Num>(k_c: T, gamma: T) -> [T; 4] {
-    let q = k_c / T::splat(4.0);
+pub fn cushion_split(k_c: f64, gamma: f64) -> [f64; 4] {
+    let q = k_c / 4.0;
     [q, q, gamma * q, q / gamma]
 }
 
@@ -43,11 +42,11 @@ pub fn cushion_split<T: Num>(k_c: T, gamma: T) -> [T; 4] {
 /// ([`stiffness_parts`], [`scaled_stiffness`]) and, lane by lane, for the sweeps' lane
 /// builder ([`scaled_stiffness_lanes`]).
 #[inline(always)]
-pub fn stiffness<T: Num>(r: T, k_c: T, gamma: T, k_f: T, mu: T, l: T) -> [[[T; 6]; 6]; 2] {
+pub fn stiffness(r: f64, k_c: f64, gamma: f64, k_f: f64, mu: f64, l: f64) -> [[[f64; 6]; 6]; 2] {
     let [kxf, kxr, kyf, kyr] = cushion_split(k_c, gamma);
     let kf = k_f;
-    let two = T::splat(2.0);
-    let mut ks = [[T::splat(0.0); 6]; 6];
+    let two = 2.0;
+    let mut ks = [[0.0; 6]; 6];
     ks[0][0] = r * r * (kyf + kyr);
     ks[1][1] = r * r * (kxf + kxr);
     ks[0][4] = r * kyf;
@@ -67,7 +66,7 @@ pub fn stiffness<T: Num>(r: T, k_c: T, gamma: T, k_f: T, mu: T, l: T) -> [[[T; 6
         }
     }
     let ml = mu * l;
-    let mut kmu = [[T::splat(0.0); 6]; 6];
+    let mut kmu = [[0.0; 6]; 6];
     kmu[0][1] = ml * r * (kxf + kxr);
     kmu[0][2] = -ml * kxf;
     kmu[0][3] = ml * kxr;
@@ -79,9 +78,9 @@ pub fn stiffness<T: Num>(r: T, k_c: T, gamma: T, k_f: T, mu: T, l: T) -> [[[T; 6
 
 /// `M^-1/2 (K_s + K_mu) M^-1/2` from the parts and the diagonal of `M`.
 #[inline(always)]
-fn scaled<T: Num>(k: &[[[T; 6]; 6]; 2], mass: [T; 6]) -> [[T; 6]; 6] {
-    let s = mass.map(|m| T::splat(1.0) / m.sqrt());
-    let mut a = [[T::splat(0.0); 6]; 6];
+fn scaled(k: &[[[f64; 6]; 6]; 2], mass: [f64; 6]) -> [[f64; 6]; 6] {
+    let s = mass.map(|m| 1.0 / m.sqrt());
+    let mut a = [[0.0; 6]; 6];
     for i in 0..6 {
         for j in 0..6 {
             a[i][j] = (k[0][i][j] + k[1][i][j]) * s[i] * s[j];
@@ -216,10 +215,11 @@ impl<const L: usize> simd::Kernel for Build<'_, L> {
 }
 
 /// Lanes `0..L` from the fields: one loop over the lanes whose body is the scalar builder
-/// itself ([`plate`], [`stiffness`] and [`scaled`] at `T = f64`, as [`scaled_stiffness`]
-/// runs them), which the compiler vectorises across lanes with every entry in registers.
+/// itself ([`plate`], [`stiffness`] and [`scaled`], as [`scaled_stiffness`] runs them),
+/// which the compiler vectorises across lanes with every entry in registers.
 /// (The same functions on an elementwise lane type gave the same bits but built every
-/// intermediate matrix through memory: 4-5x slower per point, see [`super::num`].)
+/// intermediate matrix through memory: 4-5x slower per point on AVX-512, +14 % on AVX2, so
+/// there is no lane arithmetic type; Rust never contracts `a * b + c`, so the bits match.)
 #[inline(always)]
 fn lanes_core<const L: usize>(
     f: &[[f64; L]; 12],
@@ -284,25 +284,25 @@ pub fn first_order_damped_with(p: &ClutchParams, a: &mut [[f64; 12]; 12], cache:
 
 /// The first-order matrix from the stiffness parts, `s = diag(M^-1/2)`, the Rayleigh
 /// coefficients and the mass-normalised `extra` damping and gyroscopic matrix: the one
-/// description of the 12x12 model (for one point, `T = f64`, or lanes).
+/// description of the 12x12 model (per point; the lane paths call it lane by lane).
 #[inline(always)]
-pub fn first_order<T: Num>(
-    k: &[[[T; 6]; 6]; 2],
-    s: [T; 6],
-    alpha: T,
-    beta: T,
-    extra: &[[T; 6]; 6],
-) -> [[T; 12]; 12] {
+pub fn first_order(
+    k: &[[[f64; 6]; 6]; 2],
+    s: [f64; 6],
+    alpha: f64,
+    beta: f64,
+    extra: &[[f64; 6]; 6],
+) -> [[f64; 12]; 12] {
     let [ks, kmu] = k;
-    let mut a = [[T::splat(0.0); 12]; 12];
+    let mut a = [[0.0; 12]; 12];
     for i in 0..6 {
-        a[i][i + 6] = T::splat(1.0);
+        a[i][i + 6] = 1.0;
         for j in 0..6 {
             let sij = s[i] * s[j];
             a[i + 6][j] = -(ks[i][j] + kmu[i][j]) * sij;
             a[i + 6][j + 6] = -beta * ks[i][j] * sij - extra[i][j];
         }
-        a[i + 6][i + 6] = a[i + 6][i + 6] - alpha;
+        a[i + 6][i + 6] -= alpha;
     }
     a
 }
@@ -490,7 +490,7 @@ pub(crate) mod tests {
         assert!(res.norm() < 1e-9 * kv.norm(), "{res}");
     }
 
-    /// Potential energy from the definition equals 1/2 x^T K_s x for random x.
+    /// Potential energy from the definition equals 1/2 x^f64 K_s x for random x.
     #[test]
     fn ks_is_hessian_of_potential() {
         let p = sample();

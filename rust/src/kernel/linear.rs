@@ -16,12 +16,8 @@
 //! ([`super::eig::batch`], run-time size), [`LANES`] points per call on the engine's SIMD
 //! path, through [`super::system`] (shared with the continuous plate).
 
-use super::eig::batch::Path;
-use super::eig::NoConvergence;
 use super::error::{KernelError, Result};
-use super::simd;
-use super::sweep::Model;
-use super::system::{self, System};
+use super::system::System;
 
 pub use super::system::{LinearMode, LANES};
 
@@ -191,23 +187,6 @@ impl LinearModel {
         }
         (m, k, c)
     }
-
-    /// [`Model::roots_many`] on a chosen SIMD path (tests and benchmarks pin paths).
-    pub fn roots_many_on(
-        &self,
-        path: Path,
-        ps: &[f64],
-        f_hz: &mut [f64],
-        sigma: &mut [f64],
-        ok: &mut [bool],
-    ) {
-        system::roots_many_on(self, path, ps, f_hz, sigma, ok);
-    }
-
-    /// The `n` reported modes at `p`, ascending `f_hz` (ties by `sigma`), with shapes.
-    pub fn modes(&self, p: &[f64]) -> std::result::Result<Vec<LinearMode>, NoConvergence> {
-        system::modes(self, p)
-    }
 }
 
 impl System for LinearModel {
@@ -261,28 +240,10 @@ impl System for LinearModel {
     }
 }
 
-impl Model for LinearModel {
-    fn n_params(&self) -> usize {
-        self.k.d.len()
-    }
-    fn n_modes(&self) -> usize {
-        self.n
-    }
-    /// One point through the batched solver (one lane used), so a point alone and the same
-    /// point inside a sweep give bit-identical roots.
-    fn roots(&self, p: &[f64], f_hz: &mut [f64], sigma: &mut [f64]) -> bool {
-        let mut ok = [false];
-        self.roots_many_on(simd::path(), p, f_hz, sigma, &mut ok);
-        ok[0]
-    }
-    fn roots_many(&self, ps: &[f64], f_hz: &mut [f64], sigma: &mut [f64], ok: &mut [bool]) {
-        self.roots_many_on(simd::path(), ps, f_hz, sigma, ok);
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernel::sweep::Model;
     use faer::c64;
 
     use crate::kernel::clutch::{matrices, tests::sample};

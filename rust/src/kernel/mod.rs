@@ -11,7 +11,6 @@ pub mod error;
 pub mod linear;
 pub mod minmax;
 pub mod modes;
-pub mod num;
 pub mod params;
 pub mod plate;
 pub mod roots;

@@ -19,7 +19,6 @@
 //! (NaN = derived: the lowest natural frequency of `(M, K_s)`, see `clutch::f_ref_hz`).
 
 use super::error::{KernelError, Result};
-use super::num::Num;
 
 /// Parameter slots, in the order of the flat parameter vector.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -406,12 +405,12 @@ pub fn polar(m: f64, r_i: f64, r_o: f64) -> f64 {
 /// radii, half-thickness `l` and density, for one point (`f64`) or a lane group: the one
 /// formula behind [`ClutchParams::derived`] and the clutch lane builder.
 #[inline(always)]
-pub fn plate<T: Num>(r_i: T, r_o: T, l: T, rho: T) -> (T, T, T) {
+pub fn plate(r_i: f64, r_o: f64, l: f64, rho: f64) -> (f64, f64, f64) {
     let (ro2, ri2) = (r_o * r_o, r_i * r_i);
-    let t = T::splat(2.0) * l;
-    let m = rho * T::splat(std::f64::consts::PI) * (ro2 - ri2) * t;
-    let i = m * (ro2 + ri2) / T::splat(4.0) + m * t * t / T::splat(12.0);
-    let r = ((ro2 + ri2) / T::splat(2.0)).sqrt();
+    let t = 2.0 * l;
+    let m = rho * std::f64::consts::PI * (ro2 - ri2) * t;
+    let i = m * (ro2 + ri2) / 4.0 + m * t * t / 12.0;
+    let r = ((ro2 + ri2) / 2.0).sqrt();
     (m, i, r)
 }
 

@@ -195,6 +195,7 @@ fn on_avx512<K: Kernel>(k: K) -> K::Out {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernel::system::System;
 
     #[test]
     fn override_values() {

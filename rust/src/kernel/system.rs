@@ -26,6 +26,8 @@ use super::eig::batch::{eigvals_dyn_on, DynBatch, Path, DYN_MAX};
 use super::eig::hqr::eigvals_dyn;
 use super::eig::NoConvergence;
 use super::roots::{report_first_order, report_undamped, root_from_nu};
+use super::simd;
+use super::sweep::Model;
 
 const TWO_PI: f64 = 2.0 * std::f64::consts::PI;
 
@@ -63,6 +65,42 @@ pub trait System: Sync {
     ) -> bool {
         known.clear();
         self.build(p, l, a, scratch)
+    }
+    /// [`super::sweep::Model::roots_many`] on a chosen SIMD path (tests and benchmarks pin
+    /// paths): [`roots_many_on`].
+    fn roots_many_on(
+        &self,
+        path: Path,
+        ps: &[f64],
+        f_hz: &mut [f64],
+        sigma: &mut [f64],
+        ok: &mut [bool],
+    ) {
+        roots_many_on(self, path, ps, f_hz, sigma, ok);
+    }
+    /// The `n` reported modes at `p`, ascending `f_hz` (ties by `sigma`), with shapes:
+    /// [`modes`].
+    fn modes(&self, p: &[f64]) -> std::result::Result<Vec<LinearMode>, NoConvergence> {
+        modes(self, p)
+    }
+}
+
+/// Every run-time-size model is a sweep model: one point goes through the batched solver (one
+/// lane used), so a point alone and the same point inside a sweep give bit-identical roots.
+impl<S: System> Model for S {
+    fn n_params(&self) -> usize {
+        System::n_params(self)
+    }
+    fn n_modes(&self) -> usize {
+        self.n()
+    }
+    fn roots(&self, p: &[f64], f_hz: &mut [f64], sigma: &mut [f64]) -> bool {
+        let mut ok = [false];
+        self.roots_many_on(simd::path(), p, f_hz, sigma, &mut ok);
+        ok[0]
+    }
+    fn roots_many(&self, ps: &[f64], f_hz: &mut [f64], sigma: &mut [f64], ok: &mut [bool]) {
+        self.roots_many_on(simd::path(), ps, f_hz, sigma, ok);
     }
 }
 

@@ -49,13 +49,9 @@ mod tests;
 
 use faer::{Mat, Side};
 
-use super::eig::batch::Path;
-use super::eig::NoConvergence;
 use super::error::{KernelError, Result};
 use super::linear::{cholesky, congruence};
-use super::simd;
-use super::sweep::Model;
-use super::system::{self, LinearMode, System};
+use super::system::System;
 use basis::{angular_at, d_trig, gauss, legendre, plate_points, radial, trig3, Basis, Trig};
 pub use params::{PlateParams, PLATE_NPARAM, PLATE_PARAM_NAMES};
 pub use scaled::{CushUnits, Units};
@@ -484,23 +480,6 @@ impl PlateModel {
         }
         Ok([parts.m, k, c, parts.g])
     }
-
-    /// [`Model::roots_many`] on a chosen SIMD path.
-    pub fn roots_many_on(
-        &self,
-        path: Path,
-        ps: &[f64],
-        f_hz: &mut [f64],
-        sigma: &mut [f64],
-        ok: &mut [bool],
-    ) {
-        system::roots_many_on(self, path, ps, f_hz, sigma, ok);
-    }
-
-    /// The `n` reported modes at `v`, ascending `f_hz`, shapes in the basis coordinates.
-    pub fn modes(&self, v: &[f64]) -> std::result::Result<Vec<LinearMode>, NoConvergence> {
-        system::modes(self, v)
-    }
 }
 
 impl System for PlateModel {
@@ -620,24 +599,5 @@ impl PlateModel {
             true
         });
         ok && a.iter().all(|x| x.is_finite())
-    }
-}
-
-impl Model for PlateModel {
-    fn n_params(&self) -> usize {
-        PLATE_NPARAM
-    }
-    fn n_modes(&self) -> usize {
-        self.n()
-    }
-    /// One point through the batched solver, so that a point alone and inside a sweep give
-    /// the same bits.
-    fn roots(&self, p: &[f64], f_hz: &mut [f64], sigma: &mut [f64]) -> bool {
-        let mut ok = [false];
-        self.roots_many_on(simd::path(), p, f_hz, sigma, &mut ok);
-        ok[0]
-    }
-    fn roots_many(&self, ps: &[f64], f_hz: &mut [f64], sigma: &mut [f64], ok: &mut [bool]) {
-        self.roots_many_on(simd::path(), ps, f_hz, sigma, ok);
     }
 }

@@ -1,5 +1,5 @@
 use super::*;
-use crate::kernel::sweep::{run_owned, Axis, Grid};
+use crate::kernel::sweep::{run_owned, Axis, Grid, Model};
 use nalgebra::{DMatrix, Matrix3};
 
 const TWO_PI: f64 = 2.0 * PI;
