@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import polars as pl
 import pytest
 
 import eekrs
@@ -313,3 +314,30 @@ def test_damping_allowed_from_zero() -> None:
     assert row["feasible"] and row["verified"]
     assert not unstable(g.replace(beta=row["target"]))
     assert unstable(g.replace(beta=row["critical"] * (1 - 1e-6)))
+
+
+def test_engagement_figure_labels_each_rank_with_its_own_column() -> None:
+    # The frame carries f_hz_at_max beside the per-rank f_hz_0, f_hz_1, ...: each "mode k"
+    # line must be column f_hz_k (f_hz_at_max was once drawn as "mode 0", shifting every label).
+    from eekrs.design.report import _engagement_figure
+
+    k_c = np.linspace(3e6, 3e7, 6)
+    f = {f"f_hz_{k}": 100.0 * (k + 1) + k_c / 1e6 for k in range(4)}
+    frame = pl.DataFrame(
+        {
+            "k_c": k_c,
+            "gamma": np.full(6, 0.9),
+            "sigma_max": np.linspace(-1.0, 2.0, 6),
+            "f_hz_at_max": f["f_hz_1"],
+            "unstable": np.linspace(-1.0, 2.0, 6) > 0,
+            **f,
+        }
+    )
+    info = {"axis": "k_c", "onset": {"k_c": 1.2e7, "clamp_load": None}}
+    fig = _engagement_figure(eekrs.plate_g(), frame, info, None, None)
+    ax_f = fig.axes[1]
+    lines = {ln.get_label(): ln.get_ydata() for ln in ax_f.get_lines()}
+    # drawn: the ranks that come within 1.4x the eek frequency (230 Hz here); f_hz_3 does not
+    assert set(lines) == {"mode 0", "mode 1", "mode 2"}
+    for k in range(3):
+        np.testing.assert_array_equal(lines[f"mode {k}"], f[f"f_hz_{k}"])

@@ -154,7 +154,8 @@ def _engagement_figure(
         ax_s.set_xlabel("cushion stiffness k_c [MN/m]")
         onset_x = on["k_c"] / 1e6 if on["k_c"] else None
     # the modes near the eek frequency: two of them merge where the plate starts to eek
-    cols = [c for c in frame.columns if c.startswith("f_hz_")]
+    # the per-rank columns f_hz_0, f_hz_1, ... (not f_hz_at_max, which repeats one of them)
+    cols = [c for c in frame.columns if c.startswith("f_hz_") and c[5:].isdigit()]
     f_all = frame.select(cols).to_numpy()
     f_eek = float(np.nanmax(frame["f_hz_at_max"].to_numpy()))
     near = [k for k in range(f_all.shape[1]) if np.nanmin(f_all[:, k]) < 1.4 * f_eek]
