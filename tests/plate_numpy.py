@@ -212,14 +212,17 @@ def params(**kw: Any) -> dict[str, float]:
     return p
 
 
-def rigid_roots(p: Mapping[str, float]) -> np.ndarray:
-    """Heave and two tilts of a rigid annulus on the four springs with the paper's friction
-    moments (docs/model.md), written directly: the rigid-limit oracle."""
+def _rigid_matrices(
+    p: Mapping[str, float],
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """``M, K_s, K_mu`` of a rigid annulus on the four springs, in ``q = [z, theta_x,
+    theta_y]``, with the paper's friction moments (docs/model.md), and its polar inertia."""
     h = 2 * p["l"]
     m = p["rho"] * np.pi * (p["r_o"] ** 2 - p["r_i"] ** 2) * h
     inertia = m * (p["r_o"] ** 2 + p["r_i"] ** 2) / 4 + m * h**2 / 12
+    polar = m * (p["r_o"] ** 2 + p["r_i"] ** 2) / 2
     (rc, _, kxf), (_, _, kxr), (_, _, kyf), (_, _, kyr) = point_springs(p)
-    # q = [z, theta_x, theta_y]; w_xf = z - r th_y, w_xr = z + r th_y, w_yf = z + r th_x, ...
+    # w_xf = z - r th_y, w_xr = z + r th_y, w_yf = z + r th_x, ...
     Ks = np.array([
         [kxf + kxr + kyf + kyr, rc * (kyf - kyr), -rc * (kxf - kxr)],
         [rc * (kyf - kyr), rc**2 * (kyf + kyr), 0.0],
@@ -232,7 +235,13 @@ def rigid_roots(p: Mapping[str, float]) -> np.ndarray:
     Km[1, 2] = s * mu * l * rc * (kxf + kxr)
     Km[2, 0] = -s * mu * l * (kyf - kyr)
     Km[2, 1] = -s * mu * l * rc * (kyf + kyr)
-    M = np.diag([m, inertia, inertia])
+    return np.diag([m, inertia, inertia]), Ks, Km, polar
+
+
+def rigid_roots(p: Mapping[str, float]) -> np.ndarray:
+    """Heave and two tilts of a rigid annulus on the four springs with the paper's friction
+    moments (docs/model.md), written directly: the rigid-limit oracle."""
+    M, Ks, Km, _ = _rigid_matrices(p)
     Linv = np.diag(1 / np.sqrt(np.diag(M)))
     nu = eigvals(Linv @ (Ks + Km) @ Linv)
     lam = np.sqrt(-nu.astype(complex))
@@ -246,23 +255,7 @@ def rigid_roots_spinning(p: Mapping[str, float]) -> np.ndarray:
     ``I theta_y'' - J omega theta_x' = Q_y``, ``J = m (r_o^2 + r_i^2)/2``) and modal damping
     ``zeta + eta_c/2`` on each of its three modes (a rigid plate's strain energy is all in
     the cushion). The first-order roots with ``Im > 0``, sorted by frequency."""
-    h = 2 * p["l"]
-    m = p["rho"] * np.pi * (p["r_o"] ** 2 - p["r_i"] ** 2) * h
-    inertia = m * (p["r_o"] ** 2 + p["r_i"] ** 2) / 4 + m * h**2 / 12
-    polar = m * (p["r_o"] ** 2 + p["r_i"] ** 2) / 2
-    (rc, _, kxf), (_, _, kxr), (_, _, kyf), (_, _, kyr) = point_springs(p)
-    Ks = np.array([
-        [kxf + kxr + kyf + kyr, rc * (kyf - kyr), -rc * (kxf - kxr)],
-        [rc * (kyf - kyr), rc**2 * (kyf + kyr), 0.0],
-        [-rc * (kxf - kxr), 0.0, rc**2 * (kxf + kxr)],
-    ])  # fmt: skip
-    mu, l, s = p["mu"], p["l"], p["slip"]  # noqa: E741 - the paper's symbol
-    Km = np.zeros((3, 3))
-    Km[1, 0] = -s * mu * l * (kxf - kxr)
-    Km[1, 2] = s * mu * l * rc * (kxf + kxr)
-    Km[2, 0] = -s * mu * l * (kyf - kyr)
-    Km[2, 1] = -s * mu * l * rc * (kyf + kyr)
-    M = np.diag([m, inertia, inertia])
+    M, Ks, Km, polar = _rigid_matrices(p)
     w2, Phi = eigh(Ks, M)
     zeta = p["zeta"] + 0.5 * p["eta_c"]
     C = p["alpha"] * M + p["beta"] * Ks + M @ Phi @ np.diag(2 * zeta * np.sqrt(w2)) @ Phi.T @ M
