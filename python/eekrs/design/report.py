@@ -25,7 +25,8 @@ import eekrs
 from eekrs.design import analysis
 from eekrs.design.remedies import is_unstable, remedies
 from eekrs.design.schema import DesignError, deflection_for_load, kind_of, parse_options
-from eekrs.design.speed import RPM, campbell_data, speed_check, speed_scan
+from eekrs.design.speed import campbell_data, speed_check, speed_scan
+from eekrs.plot.campbell import RPM_PER_RAD_S
 
 __all__ = ["SCHEMA_PATH", "SCHEMA_VERSION", "fmt", "report"]
 
@@ -45,7 +46,7 @@ DISPLAY: dict[str, tuple[str, float]] = {
     "angle": ("mrad", 1e-3),
     "pressure": ("GPa", 1e9),
     "frequency": ("Hz", 1.0),
-    "speed": ("rpm", 1 / RPM),
+    "speed": ("rpm", 1 / RPM_PER_RAD_S),
 }
 STEPS = (
     "speed",

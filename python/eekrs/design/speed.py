@@ -14,7 +14,6 @@ map, tornado, animation, P(eek)) is done.
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
@@ -23,10 +22,9 @@ import polars as pl
 import eekrs
 from eekrs.design.remedies import CHECK, is_unstable, side
 from eekrs.design.schema import SLIP
+from eekrs.plot.campbell import RPM_PER_RAD_S
 
-__all__ = ["RPM", "campbell_data", "direction_name", "speed_check", "speed_scan", "speeds"]
-
-RPM = 60.0 / (2.0 * math.pi)  # rpm per rad/s
+__all__ = ["campbell_data", "direction_name", "speed_check", "speed_scan", "speeds"]
 
 
 def direction_name(slip: float) -> str:
@@ -48,7 +46,7 @@ def _scan(model: Any, omegas: np.ndarray, slips: tuple[float, ...]) -> pl.DataFr
                 pl.lit(direction_name(s)).alias("direction"),
                 pl.lit(s).alias("slip"),
                 "omega",
-                (pl.col("omega") * RPM).alias("rpm"),
+                (pl.col("omega") * RPM_PER_RAD_S).alias("rpm"),
                 "sigma_max",
                 "f_hz_at_max",
                 "zeta",
@@ -123,7 +121,7 @@ def speed_scan(
                 {
                     "direction": direction_name(s),
                     "omega": w,
-                    "rpm": w * RPM,
+                    "rpm": w * RPM_PER_RAD_S,
                     "onset": onset,
                     "verified": _verified(m, w, onset),
                 }
@@ -137,8 +135,8 @@ def speed_scan(
             bands.append(
                 {
                     "direction": direction_name(s),
-                    "from_rpm": lo_w * RPM,
-                    "to_rpm": hi_w * RPM,
+                    "from_rpm": lo_w * RPM_PER_RAD_S,
+                    "to_rpm": hi_w * RPM_PER_RAD_S,
                     "sigma_max_peak": float(sig[pk]),
                     "f_hz_at_peak": float(fhz[pk]),
                 }
@@ -146,7 +144,7 @@ def speed_scan(
     k = int(np.argmax(frame["sigma_max"].to_numpy()))
     top = frame.row(k, named=True)
     info: dict[str, Any] = {
-        "range_rpm": [speed[0] * RPM, speed[1] * RPM],
+        "range_rpm": [speed[0] * RPM_PER_RAD_S, speed[1] * RPM_PER_RAD_S],
         "directions": [direction_name(s) for s in slips],
         "n": int(omegas.size),
         "eek": bool(frame["unstable"].any()),

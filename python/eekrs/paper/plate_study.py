@@ -27,7 +27,14 @@ from eekrs.engine.points import eigen, modes
 from eekrs.engine.sweep import sweep
 from eekrs.errors import NoCrossingError
 from eekrs.models.plate import Plate, plate_g_physical, plate_v_physical
-from eekrs.paper.speed import C10_RPM, RPM, SCAN_TOP_RPM, speed_scan
+from eekrs.paper.speed import (
+    C10_RPM,
+    RPM,
+    SCAN_TOP_RPM,
+    mark_paper_window,
+    slip_label,
+    speed_scan,
+)
 
 __all__ = [
     "PLATE_FIGURES",
@@ -344,10 +351,6 @@ def _unstable_mode(plate: Plate) -> tuple[float, str]:
     return float(e["f_hz"][k]), _family_text(participation(plate))
 
 
-def _slip_label(slip: float) -> str:
-    return "drive" if slip > 0 else "coast"
-
-
 def plate_c10(
     g: Plate | None = None,
     v: Plate | None = None,
@@ -396,7 +399,7 @@ def plate_c10(
                     if math.isfinite(mus[x])
                     else (math.nan, "none")
                 )
-            data[(name, _slip_label(slip))] = {
+            data[(name, slip_label(slip))] = {
                 **scan,
                 "onset": onset,
                 "mu_crit": mus,
@@ -414,7 +417,7 @@ def plate_c10(
                     f"{scan['verdict']}, unstable at {iv} rpm ({at}: {onset[1]}, {onset[0]:.0f} Hz)"
                 )
             parts.append(
-                f"{name} {_slip_label(slip)}: {crit}; mu_crit "
+                f"{name} {slip_label(slip)}: {crit}; mu_crit "
                 + " / ".join(f"{mus[x]:.3f} ({mode[x][1]}, {mode[x][0]:.0f} Hz)" for x in C10_RPM)
             )
             if name == "G" and scan["verdict"] == "window":
@@ -579,7 +582,7 @@ def fig14p(out: Path, g: Plate, v: Plate, n: int = 31, c10: dict[Any, Any] | Non
             ax = axes[row, col]
             part = df.filter(pl.col("slip") == slip).drop("slip", "omega", "plate")
             points: dict[str, tuple[float, float]] = {}
-            d = (c10 or {}).get((name, _slip_label(slip)))
+            d = (c10 or {}).get((name, slip_label(slip)))
             if d is not None:
                 for x, m in d["mu_crit"].items():
                     if math.isfinite(m) and x <= rpm[-1]:
@@ -591,13 +594,10 @@ def fig14p(out: Path, g: Plate, v: Plate, n: int = 31, c10: dict[Any, Any] | Non
                 x="rpm",
                 y="mu",
                 points=points,
-                title=f"plate {name} physical, damped, {_slip_label(slip)} (slip = {slip:+g})",
+                title=f"plate {name} physical, damped, {slip_label(slip)} (slip = {slip:+g})",
                 ax=ax,
             )
-            ax.axhline(p.mu, color="k", ls=":", lw=1)
-            for x in (1500, 2500):
-                ax.axvline(x, color="0.2", ls="--", lw=0.9)
-            ax.text(2000, 0.02, "paper: eek\n1500-2500 rpm", ha="center", fontsize=8)
+            mark_paper_window(ax, p.mu)
     _write(pl.concat(frames), out / "fig14p_mu_rpm.parquet")
     fig.suptitle(
         r"Fig. 14 analogue: friction $\mu$ against speed, continuous plates with physical "

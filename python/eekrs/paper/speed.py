@@ -33,8 +33,16 @@ C10_RPM = (0.0, 1000.0, 2000.0, 3000.0)
 SCAN_TOP_RPM = 6000.0
 
 
-def _label(slip: float) -> str:
+def slip_label(slip: float) -> str:
     return "drive" if slip > 0 else "coast"
+
+
+def mark_paper_window(ax: Any, mu: float) -> None:
+    """The operating ``mu`` and the paper's eek window (1500-2500 rpm) on an rpm x mu map."""
+    ax.axhline(mu, color="k", ls=":", lw=1)
+    for x in (1500, 2500):
+        ax.axvline(x, color="0.2", ls="--", lw=0.9)
+    ax.text(2000, 0.02, "paper: eek\n1500-2500 rpm", ha="center", fontsize=8)
 
 
 def fig13(out: Path, gd: Clutch, vd: Clutch, n: int, save: Any, write: Any) -> None:
@@ -86,13 +94,10 @@ def fig14(out: Path, gd: Clutch, n: int, save: Any, write: Any) -> None:
             x="rpm",
             y="mu",
             curves={"mu_crit by root finding": (b["omega"].to_numpy() / RPM, b["mu_crit"])},
-            title=f"plate G damped, {_label(slip)} (slip = {slip:+g})",
+            title=f"plate G damped, {slip_label(slip)} (slip = {slip:+g})",
             ax=ax,
         )
-        ax.axhline(gd.mu, color="k", ls=":", lw=1)
-        for x in (1500, 2500):
-            ax.axvline(x, color="0.2", ls="--", lw=0.9)
-        ax.text(2000, 0.02, "paper: eek\n1500-2500 rpm", ha="center", fontsize=8)
+        mark_paper_window(ax, gd.mu)
     fig.suptitle(r"Fig. 14: friction $\mu$ against engine speed, damped plate G")
     save(fig, out, "fig14_mu_rpm.png")
 
@@ -168,14 +173,14 @@ def c10(g: Clutch, v: Clutch, gd: Clutch, vd: Clutch) -> tuple[dict[str, Any], d
             cs = c.replace(slip=slip)
             scan = speed_scan(cs)
             mus = {x: mu_crit(cs, x) for x in C10_RPM}
-            data[(name, _label(slip))] = {**scan, "mu_crit": mus}
+            data[(name, slip_label(slip))] = {**scan, "mu_crit": mus}
             crit = (
                 f"stable to {SCAN_TOP_RPM:.0f} rpm"
                 if not scan["intervals"]
                 else f"{scan['verdict']}, unstable at {_intervals(scan['intervals'])} rpm"
             )
             parts.append(
-                f"{name} {_label(slip)}: {crit}; mu_crit "
+                f"{name} {slip_label(slip)}: {crit}; mu_crit "
                 + "/".join(f"{mus[x]:.3f}" for x in C10_RPM)
             )
             if name == "G" and scan["verdict"] == "window":
