@@ -196,8 +196,6 @@ mod tests {
     /// 2000 rpm in rad/s.
     const RPM2000: f64 = 2000.0 * TWO_PI / 60.0;
 
-    /// With only `alpha`, `beta` set, the first-order matrix is bit for bit the one of the
-    /// code before issue 18 (typed in here as it was).
     /// The cache returns the modes of the inputs it is given: reused for the same bits,
     /// recomputed when one entry changes (even by one ulp).
     #[test]
@@ -218,6 +216,8 @@ mod tests {
         assert_eq!(bits(&c.modes(&ks, &s)), bits(&fresh));
     }
 
+    /// With only `alpha`, `beta` set, the first-order matrix is bit for bit the one of the
+    /// code before issue 18 (typed in here as it was).
     #[test]
     fn rayleigh_only_matrix_is_bitwise_the_old_one() {
         for (alpha, beta) in [(0.0, 1e-5), (3.0, 0.0), (2.5, 2e-6)] {

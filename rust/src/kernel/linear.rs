@@ -111,7 +111,7 @@ pub(crate) fn cholesky(a: &mut [f64], n: usize) -> bool {
 /// `x <- L^-1 x` by forward substitution for the lower-triangular `l` (row-major,
 /// `n x n`), where `x_i` is `a[at(i)]` (a column or a row of `a`).
 #[inline(always)]
-fn forward_substitute(l: &[f64], a: &mut [f64], n: usize, at: impl Fn(usize) -> usize) {
+pub(crate) fn forward_substitute(l: &[f64], a: &mut [f64], n: usize, at: impl Fn(usize) -> usize) {
     for i in 0..n {
         let mut s = a[at(i)];
         for k in 0..i {

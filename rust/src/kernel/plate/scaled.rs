@@ -20,7 +20,7 @@
 use std::cell::RefCell;
 
 use super::super::eig::hqr::eigvals_dyn;
-use super::super::linear::{cholesky, congruence};
+use super::super::linear::{cholesky, congruence, forward_substitute};
 use super::{Cushion, PlateModel, PlateParams};
 
 /// The cushion's units: what `K_cush` and `K_mu` are linear combinations of.
@@ -48,17 +48,6 @@ pub struct Units {
     pub cush: CushUnits,
 }
 
-/// `x <- L^-1 x` for the lower-triangular `l` (row-major, `n x n`).
-fn forward(l: &[f64], x: &mut [f64], n: usize) {
-    for i in 0..n {
-        let mut s = x[i];
-        for k in 0..i {
-            s -= l[i * n + k] * x[k];
-        }
-        x[i] = s / l[i * n + i];
-    }
-}
-
 impl Units {
     /// The units in mass-normalised coordinates (`m` left empty), from the Cholesky factor
     /// `l` of `self.m`.
@@ -69,7 +58,7 @@ impl Units {
         match &mut self.cush {
             CushUnits::Points { phi, dphi } => {
                 for x in phi.iter_mut().chain(dphi.iter_mut()) {
-                    forward(l, x, n);
+                    forward_substitute(l, x, n, |i| i);
                 }
             }
             CushUnits::Ring { c, mu } => {
