@@ -107,7 +107,7 @@ def numeric(model: Any) -> dict[str, float]:
     }
 
 
-def _shares(amp: np.ndarray, names: list[str]) -> tuple[list[int], np.ndarray]:
+def _shares(amp: np.ndarray) -> tuple[list[int], np.ndarray]:
     share = amp / amp.max() if amp.max() > 0 else amp
     order = [i for i in np.argsort(-share, kind="stable") if share[i] >= DOMINANT]
     return order, share
@@ -127,7 +127,7 @@ def _lumped_describe(model: Clutch, shape: Any) -> tuple[str, str]:
     """Rotations weighed as the displacement they give at the contact radius ``r``."""
     r = model.derived()["r"]
     scale = np.array([r if n in ROTATIONS else 1.0 for n in DOF_NAMES])
-    order, share = _shares(np.abs(shape) * scale, list(DOF_NAMES))
+    order, share = _shares(np.abs(shape) * scale)
     top = DOF_NAMES[order[0]]
     motion = "plate tilt (wobble)" if top in ROTATIONS else "elastic (bending/heave)"
     return ", ".join(f"{DOF_NAMES[i]} {share[i]:.2f}" for i in order), motion
@@ -233,7 +233,7 @@ def _plate_describe(model: Plate, shape: Any) -> tuple[str, str]:
     tot = np.array(
         [math.sqrt(sum(amp[i] ** 2 for i, n in enumerate(names) if _family(n) == f)) for f in fams]
     )
-    order, share = _shares(tot, fams)
+    order, share = _shares(tot)
     top = fams[order[0]]
     motion = "plate tilt (wobble)" if top == "rigid tilt" else top
     return ", ".join(f"{fams[i]} {share[i]:.2f}" for i in order), motion
